@@ -1,0 +1,1 @@
+"""Dataset stores: MCAP and LeRobot v3 behind one interface."""
