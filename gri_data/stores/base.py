@@ -119,7 +119,8 @@ class EpisodeWriter(ABC):
         exists = self.root.exists() and any(self.root.iterdir())
         if self.mode == "create" and exists:
             raise DatasetExistsError(
-                f"{self.root} already holds data; pass append or overwrite, or choose another path"
+                f"{self.root} already holds data; use append or overwrite mode "
+                "(--append / --overwrite) or choose another path"
             )
         if self.mode == "append":
             if not exists:

@@ -1,0 +1,1 @@
+"""Recorders: experts drive envs, and their episodes are written to a dataset."""
