@@ -15,8 +15,11 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
+# The main job on a sensible default: 10 IDM-autopilot episodes on highway-fast-v0, 27x4 grid.
 demo: setup
-	$(PY) -m gri_data.demo
+	$(VENV)/bin/record-demos --env highway-fast-v0 --expert idm --episodes 10 \
+		--format lerobot --out demos/highway-fast-idm --overwrite
+	$(VENV)/bin/python -c "from gri_data import open_dataset; r = open_dataset('demos/highway-fast-idm'); print(f'demos/highway-fast-idm: {len(r)} episodes, {r.num_frames} frames ({r.format})')"
 
 lint: setup
 	$(PY) -m ruff check .

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import os
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -10,6 +11,9 @@ import gymnasium as gym
 import numpy as np
 
 from gri_data.errors import GriDataError
+
+# Headless MuJoCo renders only through EGL here (osmesa and glfw fail); a user's choice wins.
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 CAMERA_NAME = "render"
 
@@ -79,7 +83,9 @@ def make_env(spec: EnvSpec) -> gym.Env:
         kwargs["render_mode"] = "rgb_array"
     try:
         env = (
-            gym.make(spec.env_id, config=copy.deepcopy(spec.env_config), **kwargs)
+            gym.make(
+                _continuous_safe_id(spec.env_id), config=copy.deepcopy(spec.env_config), **kwargs
+            )
             if highway
             else gym.make(spec.env_id, **kwargs)
         )
@@ -100,6 +106,33 @@ def make_env(spec: EnvSpec) -> gym.Env:
             env, lambda obs: np.asarray(obs, np.float32), _float32_space(env.observation_space)
         )
     return env
+
+
+#: highway-env tasks whose reward tests ``action in [0, 2]`` (meta-action ids).
+_META_ACTION_REWARDS = {"merge-v0", "roundabout-v0"}
+
+
+def _continuous_safe_id(env_id: str) -> str:
+    """The id to build: a subclass whose reward accepts continuous actions, where needed.
+
+    highway-env's merge-v0 and roundabout-v0 score ``action in [0, 2]`` (meta-action ids) for
+    their lane-change reward, which raises on a continuous action array, even inside the
+    constructor. The subclass scores a continuous action as "no lane-change action" and changes
+    nothing else. Metadata keeps the original id.
+    """
+    if env_id not in _META_ACTION_REWARDS:
+        return env_id
+    safe_id = f"gri_data/continuous-{env_id}"
+    if safe_id not in gym.registry:
+        original = gym.registry[env_id]
+        base: Any = gym.envs.registration.load_env_creator(str(original.entry_point))
+
+        def _rewards(self: Any, action: Any) -> dict[str, float]:
+            return dict(base._rewards(self, action if np.isscalar(action) else -1))
+
+        patched: Any = type(f"Continuous{base.__name__}", (base,), {"_rewards": _rewards})
+        gym.register(safe_id, entry_point=patched, max_episode_steps=original.max_episode_steps)
+    return safe_id
 
 
 def _float32_space(space: gym.spaces.Box) -> gym.spaces.Box:

@@ -80,16 +80,15 @@ def load_policy_expert(source: str, trust_pickles: bool = False) -> PolicyExpert
 def _load_torch_file(path: Path) -> PolicyExpert:
     import torch
 
-    from trainers.checkpoint import CheckpointError, load_policy
+    from trainers.checkpoint import CheckpointError, is_torchscript, load_policy
 
-    try:
-        loaded = load_policy(path)
-        return PolicyExpert(f"policy:{path}", loaded.act, "gri-data-checkpoint")
-    except CheckpointError as first:
+    if not is_torchscript(path):
         try:
-            module = torch.jit.load(str(path), map_location="cpu")
-        except Exception:  # noqa: BLE001 - not TorchScript either: report the checkpoint error
-            raise ExpertError(str(first)) from first
+            loaded = load_policy(path)
+        except CheckpointError as exc:
+            raise ExpertError(str(exc)) from exc
+        return PolicyExpert(f"policy:{path}", loaded.act, "gri-data-checkpoint")
+    module = torch.jit.load(str(path), map_location="cpu")
     module.eval()
 
     def act(observation: np.ndarray) -> np.ndarray:
