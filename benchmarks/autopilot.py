@@ -13,16 +13,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import time
 from typing import Any
 
 import numpy as np
+from common import machine
 
 from gri_data.envs import EnvSpec, highway_config, make_env
+from gri_data.grids import highway_grid
 from recorders.experts.idm import IdmAutopilot
-from recorders.grids import highway_grid
 
 
 def run_idmvehicle(
@@ -42,9 +41,9 @@ def run_idmvehicle(
         base.controlled_vehicles = [idm]
         total, steps, done, terminated = 0.0, 0, False, False
         while not done:
-            _, reward, terminated, truncated, _ = env.step(None)
+            _, reward, terminated, truncated, info = env.step(None)
             total, steps, done = total + float(reward), steps + 1, terminated or truncated
-        out.append((total, steps, bool(terminated)))
+        out.append((total, steps, bool(info.get("crashed", terminated))))
     return out
 
 
@@ -65,9 +64,9 @@ def run_policy(
             else:
                 action = expert(obs)
                 action = grid.quantise(action) if mode == "quantised" else action
-            obs, reward, terminated, truncated, _ = env.step(action)
+            obs, reward, terminated, truncated, info = env.step(action)
             total, steps, done = total + float(reward), steps + 1, terminated or truncated
-        out.append((total, steps, bool(terminated)))
+        out.append((total, steps, bool(info.get("crashed", terminated))))
     return out
 
 
@@ -90,17 +89,6 @@ def summarise(name: str, rows: list[tuple[float, int, bool]], seconds: float) ->
         "per_episode_returns": [round(float(r), 3) for r in returns],
         "steps_per_s": float(steps.sum() / seconds),
     }
-
-
-def machine() -> str:
-    """CPU model, cores and Python version."""
-    model = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as stream:
-            model = next(line.split(":", 1)[1].strip() for line in stream if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    return f"{model}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
 def main() -> None:

@@ -147,7 +147,14 @@ class Episode:
 
     @property
     def crashed(self) -> bool:
-        """Whether the episode ended by termination (a crash on highway-env)."""
+        """Whether the episode ended in a crash (or a fall, on MuJoCo).
+
+        highway-env reports crashes in its info, which the rollout keeps as
+        ``metadata.extra["crashed"]``; merge-v0 also terminates on success. Without that record, a
+        termination counts as a crash.
+        """
+        if "crashed" in self.metadata.extra:
+            return bool(self.metadata.extra["crashed"])
         return bool(self.length and self.terminated[-1])
 
     def columns(self) -> dict[str, np.ndarray]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -76,13 +77,17 @@ def rollout(
         actions.append(np.asarray(choice.executed, np.float32))
         experts.append(choice.executed if choice.expert is None else choice.expert)
         indices.append(-1 if choice.index is None else choice.index)
-        obs, reward, term, trunc, _ = env.step(choice.executed)
+        obs, reward, term, trunc, info = env.step(choice.executed)
         trunc = trunc or (max_steps is not None and len(actions) >= max_steps)
         rewards.append(float(reward))
         terminated.append(bool(term))
         truncated.append(bool(trunc and not term))
         if term or trunc:
             break
+    if "crashed" in info:  # highway-env tells a crash from other endings (merge-v0's success)
+        metadata = dataclasses.replace(
+            metadata, extra={**metadata.extra, "crashed": bool(info["crashed"])}
+        )
     observations = {F.STATE: np.stack(states)}
     final = {F.STATE: np.asarray(obs, np.float32)}
     if camera:

@@ -151,7 +151,7 @@ def print_summary(summary: RecordSummary) -> None:
     table.add_row("frames", str(summary.frames))
     table.add_row("return (mean +- std)", f"{summary.mean_return:.2f} +- {summary.std_return:.2f}")
     table.add_row("reward per step", f"{summary.reward_per_step:.3f}")
-    table.add_row("terminated (crash/fall) rate", f"{summary.termination_rate:.1%}")
+    table.add_row("crash (or fall) rate", f"{summary.crash_rate:.1%}")
     if summary.grid:
         table.add_row("action grid", summary.grid)
     if summary.quantisation_mean is not None and summary.quantisation_max is not None:

@@ -16,12 +16,12 @@ import numpy as np
 
 from gri_data import ActionGrid, Episode, EpisodeMetadata, create_writer
 from gri_data.envs import EnvSpec, env_fps, highway_config, is_highway_env, make_env
+from gri_data.grids import DEFAULT_HIGHWAY_SPEC, grid_for
 from gri_data.rollout import rollout
 from gri_data.stores.base import EpisodeWriter, WriteMode
 from recorders.actor import Execute, ExpertActor
 from recorders.experts import Expert
 from recorders.experts.idm import ExpertError, IdmAutopilot, IdmSettings
-from recorders.grids import DEFAULT_HIGHWAY_SPEC, grid_for
 
 
 @dataclass
@@ -203,7 +203,7 @@ class RecordSummary:
     episodes: int = 0
     frames: int = 0
     returns: list[float] = field(default_factory=list)
-    terminated: int = 0
+    crashed: int = 0
     seconds: float = 0.0
     quantisation_mean: list[float] | None = None
     quantisation_max: list[float] | None = None
@@ -230,9 +230,9 @@ class RecordSummary:
         return float(np.sum(self.returns) / self.frames) if self.frames else 0.0
 
     @property
-    def termination_rate(self) -> float:
-        """Fraction of episodes that ended by termination (a crash on highway-env)."""
-        return self.terminated / self.episodes if self.episodes else 0.0
+    def crash_rate(self) -> float:
+        """Fraction of episodes that crashed (fell, on MuJoCo); see ``Episode.crashed``."""
+        return self.crashed / self.episodes if self.episodes else 0.0
 
 
 class _Quantisation:
@@ -290,7 +290,7 @@ def record(
             summary.episodes += 1
             summary.frames += episode.length
             summary.returns.append(episode.episode_return)
-            summary.terminated += int(episode.crashed)
+            summary.crashed += int(episode.crashed)
             if quantisation is None:
                 grid = episode.metadata.action_grid
                 quantisation = _Quantisation(ActionGrid.from_json(grid) if grid else None)

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from gri_data.envs import EnvSpec, highway_config, make_env
+from gri_data.grids import highway_grid
 from recorders.experts.idm import ExpertError, IdmAutopilot
-from recorders.grids import highway_grid
 
 
 def drive(env_id: str, seeds: range, steps: int, quantise: bool) -> tuple[float, int]:

@@ -55,7 +55,7 @@ def test_gri_checkpoint_policy(tmp_path: Path) -> None:
 
 
 def test_discrete_checkpoint_policy_on_highway(tmp_path: Path) -> None:
-    from recorders.grids import highway_grid
+    from gri_data.grids import highway_grid
 
     grid = highway_grid()
     net = torch.nn.Linear(25, grid.n)
@@ -122,3 +122,10 @@ def test_bad_sources(tmp_path: Path) -> None:
     (tmp_path / "junk.pt").write_bytes(b"not a checkpoint")
     with pytest.raises(ExpertError, match="does not load"):
         record_with(tmp_path, f"policy:{tmp_path / 'junk.pt'}")
+
+
+def test_mujoco_camera(tmp_path: Path) -> None:
+    record_with(tmp_path, "policy:tests.recorders.policies:half_throttle", camera=True)
+    ep = open_dataset(tmp_path / "ds")[0]
+    frames = ep.observations["observation.images.render"]
+    assert frames.shape == (25, 128, 128, 3) and frames.std() > 5

@@ -7,8 +7,8 @@ import pytest
 
 from gri_data import open_dataset
 from gri_data.errors import DatasetExistsError
+from gri_data.grids import highway_grid
 from recorders.experts.idm import ExpertError
-from recorders.grids import highway_grid
 from recorders.record import RecordConfig, record
 
 HIGHWAY = "highway-fast-v0"

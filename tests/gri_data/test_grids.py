@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from gri_data.errors import ActionGridError
-from recorders.grids import grid_for, highway_grid
+from gri_data.grids import grid_for, highway_grid
 
 
 def test_paper_grid_on_highway_axes() -> None:
