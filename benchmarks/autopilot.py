@@ -25,7 +25,7 @@ from recorders.experts.idm import IdmAutopilot
 
 
 def run_idmvehicle(
-    env_id: str, seeds: list[int], frequency: float | None
+    env_id: str, seeds: list[int], frequency: float | None, max_steps: int | None = None
 ) -> list[tuple[float, int, bool]]:
     from highway_env.vehicle.behavior import IDMVehicle
 
@@ -36,11 +36,19 @@ def run_idmvehicle(
         env.reset(seed=seed)
         base: Any = env.unwrapped
         ego = base.vehicle
-        idm = IDMVehicle.create_from(ego)
+        idm = IDMVehicle(
+            base.road,
+            ego.position,
+            ego.heading,
+            ego.speed,
+            target_lane_index=getattr(ego, "target_lane_index", ego.lane_index),
+            target_speed=getattr(ego, "target_speed", ego.speed),
+            route=getattr(ego, "route", None),
+        )
         base.road.vehicles[base.road.vehicles.index(ego)] = idm
         base.controlled_vehicles = [idm]
         total, steps, done, terminated = 0.0, 0, False, False
-        while not done:
+        while not done and (max_steps is None or steps < max_steps):
             _, reward, terminated, truncated, info = env.step(None)
             total, steps, done = total + float(reward), steps + 1, terminated or truncated
         out.append((total, steps, bool(info.get("crashed", terminated))))
@@ -48,7 +56,7 @@ def run_idmvehicle(
 
 
 def run_policy(
-    env_id: str, seeds: list[int], frequency: float | None, mode: str
+    env_id: str, seeds: list[int], frequency: float | None, mode: str, max_steps: int | None = None
 ) -> list[tuple[float, int, bool]]:
     env = make_env(EnvSpec(env_id, highway_config(frequency)))
     grid, expert = highway_grid(), IdmAutopilot()
@@ -58,7 +66,7 @@ def run_policy(
         expert.reset(env, seed)
         rng = np.random.default_rng(seed)
         total, steps, done, terminated = 0.0, 0, False, False
-        while not done:
+        while not done and (max_steps is None or steps < max_steps):
             if mode == "random":
                 action = rng.uniform(-1, 1, 2).astype(np.float32)
             else:
@@ -100,6 +108,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--policy-frequency", type=float, default=None)
     parser.add_argument("--variants", default="idmvehicle,autopilot-raw,autopilot-27x4,random")
+    parser.add_argument("--max-steps", type=int, default=None, help="truncate long episodes")
     parser.add_argument("--json", default=None)
     args = parser.parse_args()
     seeds = list(range(args.seed, args.seed + args.episodes))
@@ -107,10 +116,10 @@ def main() -> None:
     for name in args.variants.split(","):
         start = time.perf_counter()
         if name == "idmvehicle":
-            rows = run_idmvehicle(args.env, seeds, args.policy_frequency)
+            rows = run_idmvehicle(args.env, seeds, args.policy_frequency, args.max_steps)
         else:
             mode = {"autopilot-raw": "raw", "autopilot-27x4": "quantised", "random": "random"}[name]
-            rows = run_policy(args.env, seeds, args.policy_frequency, mode)
+            rows = run_policy(args.env, seeds, args.policy_frequency, mode, args.max_steps)
         results.append(summarise(name, rows, time.perf_counter() - start))
         r = results[-1]
         print(
@@ -123,6 +132,7 @@ def main() -> None:
         "env": args.env,
         "seeds": seeds,
         "policy_frequency": args.policy_frequency or "simulation",
+        "max_steps": args.max_steps,
         "machine": machine(),
         "results": results,
     }

@@ -12,9 +12,7 @@ def machine() -> str:
     model = platform.processor() or platform.machine()
     try:
         with open("/proc/cpuinfo") as stream:
-            model = next(
-                line.split(":", 1)[1].strip() for line in stream if line.startswith("model name")
-            )
+            model = next(line.split(":", 1)[1].strip() for line in stream if line.startswith("model name"))
     except (OSError, StopIteration):
         pass
     return f"{model}, {os.cpu_count()} cores, Python {platform.python_version()}"

@@ -63,9 +63,7 @@ def write_parquet(root: Path, episodes: list[Episode]) -> None:
             if flat.shape[1] == 1:
                 columns[key] = pa.array(flat[:, 0])
             else:
-                columns[key] = pa.FixedSizeListArray.from_arrays(
-                    pa.array(flat.reshape(-1)), flat.shape[1]
-                )
+                columns[key] = pa.FixedSizeListArray.from_arrays(pa.array(flat.reshape(-1)), flat.shape[1])
         pq.write_table(pa.table(columns), root / f"episode_{i:06d}.parquet")
 
 
@@ -91,10 +89,7 @@ def measure(store: str, episodes: list[Episode], tmp: Path) -> dict[str, float]:
                 writer.add(ep)
     write_s = time.perf_counter() - start
     start = time.perf_counter()
-    if store == "parquet":
-        read_steps = read_parquet(root)
-    else:
-        read_steps = sum(ep.length for ep in open_dataset(root))
+    read_steps = read_parquet(root) if store == "parquet" else sum(ep.length for ep in open_dataset(root))
     read_s = time.perf_counter() - start
     assert read_steps == steps
     return {
@@ -148,9 +143,7 @@ def main() -> None:
             )
     if args.json:
         Path(args.json).write_text(
-            json.dumps(
-                {"machine": machine(), "repeats": args.repeats, "results": results}, indent=2
-            )
+            json.dumps({"machine": machine(), "repeats": args.repeats, "results": results}, indent=2)
         )
 
 

@@ -32,10 +32,14 @@ class ActionGrid:
     Attributes:
         axes: Per-axis strictly increasing float32 values, in the action vector's axis order.
         names: One name per axis (for display and metadata).
+        label: How users name the grid, e.g. ``27x4`` for the paper's steering x throttle set
+            whose axes are (acceleration, steering) in highway-env's order; defaults to the
+            per-axis counts.
     """
 
     axes: tuple[np.ndarray, ...]
     names: tuple[str, ...]
+    label: str | None = None
 
     def __post_init__(self) -> None:
         """Validate the axes and freeze them as float32."""
@@ -56,16 +60,20 @@ class ActionGrid:
 
     @classmethod
     def from_values(
-        cls, axes: Sequence[Sequence[float] | np.ndarray], names: Sequence[str] | None = None
+        cls,
+        axes: Sequence[Sequence[float] | np.ndarray],
+        names: Sequence[str] | None = None,
+        label: str | None = None,
     ) -> ActionGrid:
         """Build from explicit per-axis values.
 
         Args:
             axes: Values of each axis, in the action vector's order.
             names: Axis names; ``a0, a1, ...`` by default.
+            label: The name users know the grid by (see :attr:`label`).
         """
         names = tuple(names) if names is not None else tuple(f"a{i}" for i in range(len(axes)))
-        return cls(tuple(np.asarray(a, dtype=np.float32) for a in axes), names)
+        return cls(tuple(np.asarray(a, dtype=np.float32) for a in axes), names, label)
 
     @classmethod
     def from_spec(
@@ -118,8 +126,8 @@ class ActionGrid:
 
     @property
     def spec(self) -> str:
-        """The ``27x4``-style count string."""
-        return "x".join(str(s) for s in self.shape)
+        """The grid's label, or its ``AxB`` per-axis counts."""
+        return self.label or "x".join(str(s) for s in self.shape)
 
     def encode(self, actions: np.ndarray) -> np.ndarray:
         """Indices of the nearest grid points; exact at grid points.
@@ -133,9 +141,7 @@ class ActionGrid:
         arr = np.asarray(actions, dtype=np.float32)
         batch = np.atleast_2d(arr)
         if batch.shape[-1] != len(self.axes) or batch.ndim != 2:
-            raise ActionGridError(
-                f"actions of shape {arr.shape} do not fit a grid of {len(self.axes)} axes"
-            )
+            raise ActionGridError(f"actions of shape {arr.shape} do not fit a grid of {len(self.axes)} axes")
         per_axis = [_nearest(values, batch[:, i]) for i, values in enumerate(self.axes)]
         index = np.ravel_multi_index(per_axis, self.shape).astype(np.int64)
         return index[0] if arr.ndim == 1 else index
@@ -174,7 +180,7 @@ class ActionGrid:
         """Inverse of :meth:`to_json`; accepts the dict or its JSON text."""
         obj = json.loads(data) if isinstance(data, str) else data
         try:
-            return cls.from_values(obj["axes"], obj["names"])
+            return cls.from_values(obj["axes"], obj["names"], obj.get("spec"))
         except (KeyError, TypeError) as exc:
             raise ActionGridError(f"action grid JSON lacks 'axes' or 'names': {obj!r}") from exc
 

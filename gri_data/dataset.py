@@ -50,9 +50,7 @@ def open_dataset(path: str | Path) -> DatasetReader:
     return McapReader(path) if fmt == "mcap" else LeRobotReader(path)
 
 
-def create_writer(
-    path: str | Path, fmt: str, mode: WriteMode = "create", **options: Any
-) -> EpisodeWriter:
+def create_writer(path: str | Path, fmt: str, mode: WriteMode = "create", **options: Any) -> EpisodeWriter:
     """A writer for ``fmt`` (``mcap`` or ``lerobot``) at ``path``.
 
     Args:

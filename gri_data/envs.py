@@ -83,25 +83,18 @@ def make_env(spec: EnvSpec) -> gym.Env:
         kwargs["render_mode"] = "rgb_array"
     try:
         env = (
-            gym.make(
-                _continuous_safe_id(spec.env_id), config=copy.deepcopy(spec.env_config), **kwargs
-            )
+            gym.make(_continuous_safe_id(spec.env_id), config=copy.deepcopy(spec.env_config), **kwargs)
             if highway
             else gym.make(spec.env_id, **kwargs)
         )
     except gym.error.Error as exc:
-        raise EnvError(
-            f"cannot build env '{spec.env_id}': {exc}; check the id with gymnasium"
-        ) from exc
+        raise EnvError(f"cannot build env '{spec.env_id}': {exc}; check the id with gymnasium") from exc
     if highway and "policy_frequency" not in spec.env_config:
         config = env.unwrapped.config  # type: ignore[attr-defined]
         config["policy_frequency"] = config["simulation_frequency"]
     if isinstance(env.observation_space, gym.spaces.Box) and len(env.observation_space.shape) > 1:
         env = gym.wrappers.FlattenObservation(env)
-    if (
-        isinstance(env.observation_space, gym.spaces.Box)
-        and env.observation_space.dtype != np.float32
-    ):
+    if isinstance(env.observation_space, gym.spaces.Box) and env.observation_space.dtype != np.float32:
         env = gym.wrappers.TransformObservation(
             env, lambda obs: np.asarray(obs, np.float32), _float32_space(env.observation_space)
         )
@@ -136,9 +129,7 @@ def _continuous_safe_id(env_id: str) -> str:
 
 
 def _float32_space(space: gym.spaces.Box) -> gym.spaces.Box:
-    return gym.spaces.Box(
-        space.low.astype(np.float32), space.high.astype(np.float32), dtype=np.float32
-    )
+    return gym.spaces.Box(space.low.astype(np.float32), space.high.astype(np.float32), dtype=np.float32)
 
 
 def env_fps(env: gym.Env) -> float:

@@ -117,9 +117,7 @@ class Episode:
         self._check_final_observation()
         if not np.all(np.isfinite(self.reward)):
             bad = int(np.flatnonzero(~np.isfinite(self.reward))[0])
-            raise NaNRewardError(
-                f"reward at step {bad} is {self.reward[bad]}; rewards must be finite"
-            )
+            raise NaNRewardError(f"reward at step {bad} is {self.reward[bad]}; rewards must be finite")
 
     def _check_final_observation(self) -> None:
         if set(self.final_observation) != set(self.observations):

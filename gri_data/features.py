@@ -76,9 +76,7 @@ class FeatureSpec:
     @classmethod
     def from_columns(cls, columns: Mapping[str, np.ndarray]) -> FeatureSpec:
         """The spec of a set of (T, ...) columns."""
-        return cls(
-            {k: Feature(str(v.dtype), tuple(v.shape[1:])) for k, v in sorted(columns.items())}
-        )
+        return cls({k: Feature(str(v.dtype), tuple(v.shape[1:])) for k, v in sorted(columns.items())})
 
     @property
     def keys(self) -> list[str]:

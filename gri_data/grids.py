@@ -35,15 +35,14 @@ def highway_grid(spec: str = DEFAULT_HIGHWAY_SPEC) -> ActionGrid:
     """
     match = re.fullmatch(r"(\d+)x(\d+)", spec.strip())
     if not match:
-        raise ActionGridError(
-            f"highway-env action grid '{spec}' must be STEERINGxTHROTTLE, like 27x4"
-        )
+        raise ActionGridError(f"highway-env action grid '{spec}' must be STEERINGxTHROTTLE, like 27x4")
     n_steer, n_throttle = int(match.group(1)), int(match.group(2))
     if n_steer < 1 or n_throttle < 1:
         raise ActionGridError(f"action grid '{spec}' needs at least one value per axis")
     u = np.linspace(-1.0, 1.0, n_steer) if n_steer > 1 else np.zeros(1)
     throttle = np.linspace(-1.0, 0.5, n_throttle) if n_throttle > 1 else np.zeros(1)
-    return ActionGrid.from_values([throttle, u * np.abs(u)], names=["acceleration", "steering"])
+    steering = u * np.abs(u)
+    return ActionGrid.from_values([throttle, steering], ["acceleration", "steering"], f"{n_steer}x{n_throttle}")
 
 
 def grid_for(env_id: str, space: gym.Space, spec: str | None) -> ActionGrid | None:
@@ -59,8 +58,6 @@ def grid_for(env_id: str, space: gym.Space, spec: str | None) -> ActionGrid | No
     if is_highway_env(env_id):
         return highway_grid(spec)
     if not isinstance(space, gym.spaces.Box):
-        raise ActionGridError(
-            f"--actions needs a continuous (Box) action space; {env_id} has {space}"
-        )
+        raise ActionGridError(f"--actions needs a continuous (Box) action space; {env_id} has {space}")
     names = [f"a{i}" for i in range(space.shape[0])]
     return ActionGrid.from_spec(spec, space.low, space.high, names=names)

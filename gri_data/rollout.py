@@ -85,9 +85,7 @@ def rollout(
         if term or trunc:
             break
     if "crashed" in info:  # highway-env tells a crash from other endings (merge-v0's success)
-        metadata = dataclasses.replace(
-            metadata, extra={**metadata.extra, "crashed": bool(info["crashed"])}
-        )
+        metadata = dataclasses.replace(metadata, extra={**metadata.extra, "crashed": bool(info["crashed"])})
     observations = {F.STATE: np.stack(states)}
     final = {F.STATE: np.asarray(obs, np.float32)}
     if camera:
@@ -109,7 +107,5 @@ def rollout(
 def _frame(env: gym.Env) -> np.ndarray:
     frame = env.render()
     if not isinstance(frame, np.ndarray) or frame.ndim != 3:
-        raise ValueError(
-            f"env.render() returned {type(frame).__name__}; build the env with camera=True"
-        )
+        raise ValueError(f"env.render() returned {type(frame).__name__}; build the env with camera=True")
     return np.ascontiguousarray(frame[..., :3], dtype=np.uint8)

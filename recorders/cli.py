@@ -42,9 +42,7 @@ def record_demos(
     env: Annotated[str, typer.Option(help="Gymnasium env id, e.g. highway-fast-v0 or Hopper-v5.")],
     out: Annotated[Path, typer.Option(help="Dataset directory to write.")],
     expert: Annotated[str, typer.Option(help="'idm' or 'policy:SOURCE' (see below).")] = "idm",
-    episodes: Annotated[
-        int, typer.Option(help="Number of episodes; episode i uses seed S+i.")
-    ] = 10,
+    episodes: Annotated[int, typer.Option(help="Number of episodes; episode i uses seed S+i.")] = 10,
     format: Annotated[str, typer.Option("--format", help="lerobot or mcap.")] = "lerobot",
     actions: Annotated[
         str | None,
@@ -54,9 +52,7 @@ def record_demos(
         ),
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the first episode.")] = 0,
-    workers: Annotated[
-        int, typer.Option(help="Env processes; output is identical for any count.")
-    ] = 1,
+    workers: Annotated[int, typer.Option(help="Env processes; output is identical for any count.")] = 1,
     camera: Annotated[
         bool,
         typer.Option("--camera", help="Record rendered RGB frames (observation.images.render)."),
@@ -73,22 +69,14 @@ def record_demos(
     ] = "quantised",
     noise: Annotated[
         float,
-        typer.Option(
-            help="Probability of replacing an action with a random one; kept in the metadata."
-        ),
+        typer.Option(help="Probability of replacing an action with a random one; kept in the metadata."),
     ] = 0.0,
-    append: Annotated[
-        bool, typer.Option("--append", help="Add episodes to an existing dataset.")
-    ] = False,
+    append: Annotated[bool, typer.Option("--append", help="Add episodes to an existing dataset.")] = False,
     overwrite: Annotated[
         bool,
-        typer.Option(
-            "--overwrite", help="Replace an existing dataset once the new one is complete."
-        ),
+        typer.Option("--overwrite", help="Replace an existing dataset once the new one is complete."),
     ] = False,
-    max_steps: Annotated[
-        int | None, typer.Option(help="Truncate episodes after this many steps.")
-    ] = None,
+    max_steps: Annotated[int | None, typer.Option(help="Truncate episodes after this many steps.")] = None,
     trust_pickles: Annotated[
         bool, typer.Option("--trust-pickles", help="Allow SB3 .zip experts (they unpickle code).")
     ] = False,
@@ -131,9 +119,7 @@ def record_demos(
         nonlocal frames
         frames += episode.length
         elapsed = bar.format_dict["elapsed"] or 1e-9
-        bar.set_postfix(
-            steps=frames, steps_s=f"{frames / elapsed:.0f}", ret=f"{episode.episode_return:.1f}"
-        )
+        bar.set_postfix(steps=frames, steps_s=f"{frames / elapsed:.0f}", ret=f"{episode.episode_return:.1f}")
         bar.update()
 
     try:

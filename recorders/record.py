@@ -108,9 +108,7 @@ def build_expert(config: RecordConfig) -> Expert:
     """The expert named by ``config.expert``."""
     if config.expert == "idm":
         if not is_highway_env(config.env_id):
-            raise ExpertError(
-                f"the idm expert drives highway-env tasks; {config.env_id} is not one"
-            )
+            raise ExpertError(f"the idm expert drives highway-env tasks; {config.env_id} is not one")
         return IdmAutopilot(IdmSettings(target_speed=config.target_speed))
     from recorders.experts.policy import load_policy_expert
 
@@ -128,14 +126,10 @@ class _Job:
         if spec.env_config:
             spec.env_config["policy_frequency"] = self.fps
         self.spec = spec
-        self.grid: ActionGrid | None = grid_for(
-            config.env_id, self.env.action_space, config.grid_spec()
-        )
+        self.grid: ActionGrid | None = grid_for(config.env_id, self.env.action_space, config.grid_spec())
         self.expert = build_expert(config)
         self.actor = ExpertActor(self.expert, self.grid, config.execute, config.noise)
-        self.record_expert = (
-            self.grid is not None and config.execute == "quantised"
-        ) or config.noise > 0
+        self.record_expert = (self.grid is not None and config.execute == "quantised") or config.noise > 0
 
     def episode(self, index: int) -> Episode:
         config = self.config

@@ -28,9 +28,7 @@ def make_episode(
     observations = {"observation.state": rng.normal(size=(length, state_dim)).astype(np.float32)}
     final = {"observation.state": rng.normal(size=state_dim).astype(np.float32)}
     if camera:
-        observations["observation.images.front"] = rng.integers(
-            0, 256, (length, 32, 48, 3), dtype=np.uint8
-        )
+        observations["observation.images.front"] = rng.integers(0, 256, (length, 32, 48, 3), dtype=np.uint8)
         final["observation.images.front"] = rng.integers(0, 256, (32, 48, 3), dtype=np.uint8)
     terminated = np.zeros(length, bool)
     truncated = np.zeros(length, bool)

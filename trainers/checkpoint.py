@@ -64,9 +64,7 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
             "SB3 .zip or a full-module torch.save, see record-demos --help on --trust-pickles"
         ) from exc
     if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
-        raise CheckpointError(
-            f"{path} is not a gri-data checkpoint (no format '{CHECKPOINT_FORMAT}')"
-        )
+        raise CheckpointError(f"{path} is not a gri-data checkpoint (no format '{CHECKPOINT_FORMAT}')")
     return state
 
 

@@ -84,17 +84,21 @@ class EpisodeWriter(ABC):
 
     ``create`` refuses a non-empty target, ``append`` adds to an existing dataset of the same spec,
     and ``overwrite`` writes a complete new dataset beside the old one and swaps it in on
-    ``finish``, so the old dataset survives any failure before that.
+    ``finish``, so the old dataset survives any failure before that. ``staged=True`` does the same
+    for ``create``: nothing appears at the root until ``finish`` (converters use it, so a failed
+    conversion leaves no half-written output; recorders do not, so a crash keeps what was
+    recorded).
     """
 
     format: str = ""
 
-    def __init__(self, root: str | Path, mode: WriteMode = "create") -> None:
+    def __init__(self, root: str | Path, mode: WriteMode = "create", staged: bool = False) -> None:
         """Prepare a writer; nothing touches the disk before :meth:`start`."""
         if mode not in WRITE_MODES:
             raise ValueError(f"write mode '{mode}' is unknown; use one of {', '.join(WRITE_MODES)}")
         self.root = Path(root)
         self.mode: WriteMode = mode
+        self.staged = mode == "overwrite" or (staged and mode == "create")
         self.info: DatasetInfo | None = None
         self.episodes_written = 0
         self._started = False
@@ -102,8 +106,8 @@ class EpisodeWriter(ABC):
 
     @property
     def target(self) -> Path:
-        """Where episodes are written now: the root, or a staging folder when overwriting."""
-        if self.mode == "overwrite":
+        """Where episodes are written now: the root, or a staging folder beside it."""
+        if self.staged:
             return self.root.with_name(f".{self.root.name}.partial")
         return self.root
 
@@ -126,7 +130,7 @@ class EpisodeWriter(ABC):
             if not exists:
                 raise DatasetNotFoundError(f"{self.root}: nothing to append to; use create mode")
             self.info = self._open_existing()
-        if self.mode == "overwrite" and self.target.exists():
+        if self.staged and self.target.exists():
             shutil.rmtree(self.target)
         self._started = True
 
@@ -155,10 +159,10 @@ class EpisodeWriter(ABC):
         if not self._started:
             return
         self._close()
-        if self.mode == "overwrite" and self.target.exists():
+        if self.staged and self.target.exists():
             old = self.root.with_name(f".{self.root.name}.old")
             if self.root.exists():
-                self.root.rename(old)
+                self.root.rename(old)  # an empty folder from create mode moves aside too
             self.target.rename(self.root)
             shutil.rmtree(old, ignore_errors=True)
 
@@ -166,7 +170,7 @@ class EpisodeWriter(ABC):
         """Stop without publishing: an overwrite leaves the old dataset as it was."""
         self._finished = True
         self._abort()
-        if self.mode == "overwrite":
+        if self.staged:
             shutil.rmtree(self.target, ignore_errors=True)
 
     def __enter__(self) -> Self:

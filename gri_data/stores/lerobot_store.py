@@ -16,6 +16,7 @@ because the Hugging Face LeRobot visualizer shows only video; video is lossy, so
 from __future__ import annotations
 
 import contextlib
+import io
 import json
 import logging
 import os
@@ -74,6 +75,7 @@ class LeRobotWriter(EpisodeWriter):
         self,
         root: str | Path,
         mode: WriteMode = "create",
+        staged: bool = False,
         camera_storage: CameraStorage = "video",
         task: str = DEFAULT_TASK,
     ) -> None:
@@ -82,10 +84,11 @@ class LeRobotWriter(EpisodeWriter):
         Args:
             root: The dataset root.
             mode: ``create``, ``append`` or ``overwrite``.
+            staged: Publish the dataset only on ``finish`` (see ``EpisodeWriter``).
             camera_storage: ``video`` (lossy, shown by the HF visualizer) or ``image`` (PNG).
             task: The lerobot task string of every frame.
         """
-        super().__init__(root, mode)
+        super().__init__(root, mode, staged)
         if camera_storage not in ("video", "image"):
             raise ValueError(f"camera_storage '{camera_storage}' is unknown; use video or image")
         self.camera_storage: CameraStorage = camera_storage
@@ -112,22 +115,15 @@ class LeRobotWriter(EpisodeWriter):
 
         if self.target.exists() and not any(self.target.iterdir()):
             self.target.rmdir()  # lerobot creates the root itself
-        features = {
-            k: _lerobot_feature(k, f, self.camera_storage)
-            for k, f in info.features.features.items()
-        }
-        small = [
-            k for k in info.features.image_keys if min(info.features.features[k].shape[:2]) < 32
-        ]
+        features = {k: _lerobot_feature(k, f, self.camera_storage) for k, f in info.features.features.items()}
+        small = [k for k in info.features.image_keys if min(info.features.features[k].shape[:2]) < 32]
         if small and self.camera_storage == "video":
             raise DatasetError(
                 f"cameras {small} are smaller than 32 px, which the AV1 video encoder cannot take; "
                 "render larger frames or store them with camera_storage='image'"
             )
         if info.fps != int(info.fps):
-            raise DatasetError(
-                f"LeRobot needs an integer fps, got {info.fps}; record at an integer rate"
-            )
+            raise DatasetError(f"LeRobot needs an integer fps, got {info.fps}; record at an integer rate")
         with _quiet_lerobot():
             self._dataset = LeRobotDataset.create(
                 _repo_id(self.root),
@@ -138,17 +134,13 @@ class LeRobotWriter(EpisodeWriter):
             )
         sidecar = {"camera_storage": self.camera_storage, **info.to_json()}
         (self.target / SIDECAR_FINAL).mkdir(parents=True, exist_ok=True)
-        _write_text_atomic(
-            self.target / SIDECAR_INFO, json.dumps(sidecar, indent=2, sort_keys=True)
-        )
+        _write_text_atomic(self.target / SIDECAR_INFO, json.dumps(sidecar, indent=2, sort_keys=True))
 
     def _write(self, episode: Episode) -> None:
         columns = episode.columns()
         scalar = {k for k, v in columns.items() if v.ndim == 1}
         for t in range(episode.length):
-            frame: dict[str, Any] = {
-                k: (v[t : t + 1] if k in scalar else v[t]) for k, v in columns.items()
-            }
+            frame: dict[str, Any] = {k: (v[t : t + 1] if k in scalar else v[t]) for k, v in columns.items()}
             frame["task"] = self.task
             self._dataset.add_frame(frame)
         with _quiet_lerobot():
@@ -165,6 +157,15 @@ class LeRobotWriter(EpisodeWriter):
         if self._dataset is not None:
             with _quiet_lerobot():
                 self._dataset.finalize()
+
+
+def _numpy_column(column: Any, feat: Feature) -> np.ndarray:
+    """An Arrow column (scalars or fixed-size lists, possibly nested) as a (T, *shape) array."""
+    array = column.combine_chunks()
+    while hasattr(array, "flatten") and hasattr(array.type, "value_type"):
+        array = array.flatten()
+    values = array.to_numpy(zero_copy_only=False)
+    return values.astype(feat.dtype, copy=False).reshape(len(column), *feat.shape)
 
 
 def _write_text_atomic(path: Path, text: str) -> None:
@@ -198,9 +199,7 @@ class LeRobotReader(DatasetReader):
 
         self.root = Path(root)
         if not is_lerobot_dataset(self.root):
-            raise DatasetNotFoundError(
-                f"{self.root} is not a LeRobot v3 dataset (no {LEROBOT_INFO})"
-            )
+            raise DatasetNotFoundError(f"{self.root} is not a LeRobot v3 dataset (no {LEROBOT_INFO})")
         with _quiet_lerobot():
             self.dataset = LeRobotDataset(_repo_id(self.root), root=self.root)
         self.meta = self.dataset.meta
@@ -210,9 +209,7 @@ class LeRobotReader(DatasetReader):
             self.info = DatasetInfo.from_json("lerobot", sidecar)
             self.camera_storage: CameraStorage = sidecar.get("camera_storage", "video")
         else:
-            self.info = DatasetInfo(
-                "lerobot", self._spec_from_lerobot(), float(self.meta.fps), None
-            )
+            self.info = DatasetInfo("lerobot", self._spec_from_lerobot(), float(self.meta.fps), None)
             self.camera_storage = "video"
         self._records = self._read_records()
 
@@ -264,21 +261,19 @@ class LeRobotReader(DatasetReader):
         index = self._index(index)
         episode = self.meta.episodes[index]
         start, stop = int(episode["dataset_from_index"]), int(episode["dataset_to_index"])
-        hf = self.dataset.hf_dataset.with_format("numpy")
-        rows = hf[start:stop]
+        # Arrow, not lerobot's torch transform, which casts float64 to float32.
+        table = self.dataset.hf_dataset.with_format("arrow")[start:stop]
         columns: dict[str, np.ndarray] = {}
         for key, feat in self.info.features.features.items():
             if F.is_image_key(key):
-                columns[key] = self._camera(key, index, stop - start, rows)
-            elif key in rows:
-                columns[key] = (
-                    np.asarray(rows[key]).astype(feat.dtype, copy=False).reshape(-1, *feat.shape)
-                )
+                columns[key] = self._camera(key, index, stop - start, table)
+            elif key in table.column_names:
+                columns[key] = _numpy_column(table.column(key), feat)
         self._fill_defaults(columns, stop - start)
         final = self._final_observation(index, columns)
         return Episode.from_columns(columns, final, self.episode_metadata(index))
 
-    def _camera(self, key: str, index: int, length: int, rows: dict[str, Any]) -> np.ndarray:
+    def _camera(self, key: str, index: int, length: int, table: Any) -> np.ndarray:
         if key in self.meta.video_keys:
             from lerobot.datasets.video_utils import decode_video_frames
 
@@ -290,7 +285,10 @@ class LeRobotReader(DatasetReader):
             times = [offset + t / self.meta.fps for t in range(length)]
             frames = decode_video_frames(path, times, 1e-4, "pyav", return_uint8=True)
             return np.ascontiguousarray(frames.numpy().transpose(0, 2, 3, 1))
-        return np.stack([np.asarray(img, dtype=np.uint8) for img in rows[key]])
+        from PIL import Image
+
+        images = table.column(key).to_pylist()
+        return np.stack([np.asarray(Image.open(io.BytesIO(img["bytes"])).convert("RGB")) for img in images])
 
     @staticmethod
     def _fill_defaults(columns: dict[str, np.ndarray], length: int) -> None:
@@ -302,17 +300,13 @@ class LeRobotReader(DatasetReader):
             truncated[-1:] = ~columns[F.DONE][-1:]
             columns[F.TRUNCATED] = truncated
 
-    def _final_observation(
-        self, index: int, columns: dict[str, np.ndarray]
-    ) -> dict[str, np.ndarray]:
+    def _final_observation(self, index: int, columns: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         path = self.root / SIDECAR_FINAL / f"episode_{index:06d}.npz"
         if path.is_file():
             try:
                 with np.load(path, allow_pickle=False) as data:
                     return {k: data[k] for k in data.files}
             except (OSError, ValueError) as exc:
-                raise CorruptEpisodeError(
-                    f"{path} does not load ({exc}); the file is damaged"
-                ) from exc
+                raise CorruptEpisodeError(f"{path} does not load ({exc}); the file is damaged") from exc
         # Without our sidecar the observation after the last step is unknown; repeat the last one.
         return {k: v[-1].copy() for k, v in columns.items() if F.is_observation_key(k)}

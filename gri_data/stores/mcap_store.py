@@ -36,7 +36,7 @@ from mcap_protobuf.schema import build_file_descriptor_set
 from gri_data import features as F
 from gri_data.episode import Episode, EpisodeMetadata
 from gri_data.errors import CorruptEpisodeError, CorruptEpisodeWarning, DatasetNotFoundError
-from gri_data.stores.base import DatasetInfo, DatasetReader, EpisodeWriter
+from gri_data.stores.base import DatasetInfo, DatasetReader, EpisodeWriter, WriteMode
 from gri_data.stores.protowire import StepCodec
 from gri_data.version import __version__
 
@@ -89,16 +89,21 @@ class McapWriter(EpisodeWriter):
     format = "mcap"
 
     def __init__(
-        self, root: str | Path, mode: Any = "create", chunk_size: int = 4 * 1024 * 1024
+        self,
+        root: str | Path,
+        mode: WriteMode = "create",
+        staged: bool = False,
+        chunk_size: int = 4 * 1024 * 1024,
     ) -> None:
         """Prepare a writer.
 
         Args:
             root: The dataset directory.
             mode: ``create``, ``append`` or ``overwrite``.
+            staged: Publish the dataset only on ``finish`` (see ``EpisodeWriter``).
             chunk_size: MCAP chunk size in bytes before compression.
         """
-        super().__init__(root, mode)
+        super().__init__(root, mode, staged)
         self.chunk_size = chunk_size
         self._first_index = 0
         self._codecs: _Codecs | None = None
@@ -130,9 +135,7 @@ class McapWriter(EpisodeWriter):
 
     def _write_file(self, stream: IO[bytes], episode: Episode, codecs: _Codecs) -> None:
         assert self.info is not None
-        writer = McapFileWriter(
-            stream, chunk_size=self.chunk_size, compression=CompressionType.ZSTD
-        )
+        writer = McapFileWriter(stream, chunk_size=self.chunk_size, compression=CompressionType.ZSTD)
         writer.start(profile="", library=f"gri-data {__version__}")
         columns = episode.columns()
         dt_ns = 1e9 / self.info.fps
@@ -155,9 +158,7 @@ class McapWriter(EpisodeWriter):
             )
             final = {k: v[None] for k, v in episode.final_observation.items()}
             data = codecs.final.encode(final)[0].tobytes()
-            writer.add_message(
-                channel, log_time=times[-1], data=data, publish_time=times[-1], sequence=0
-            )
+            writer.add_message(channel, log_time=times[-1], data=data, publish_time=times[-1], sequence=0)
         if codecs.images:
             schema = writer.register_schema(
                 "foxglove.RawImage",
@@ -165,9 +166,7 @@ class McapWriter(EpisodeWriter):
                 build_file_descriptor_set(RawImage).SerializeToString(),
             )
             for key in codecs.images:
-                self._write_camera(
-                    writer, schema, key, columns[key], episode.final_observation[key], times
-                )
+                self._write_camera(writer, schema, key, columns[key], episode.final_observation[key], times)
         writer.add_metadata(
             METADATA_NAME,
             {
@@ -294,10 +293,7 @@ class McapReader(DatasetReader):
         columns = self._codecs.step.decode(topics.get(STEP_TOPIC, []), str(path))
         final: dict[str, np.ndarray] = {}
         if self._codecs.final.fields:
-            final = {
-                k: v[0]
-                for k, v in self._codecs.final.decode(topics[FINAL_TOPIC], str(path)).items()
-            }
+            final = {k: v[0] for k, v in self._codecs.final.decode(topics[FINAL_TOPIC], str(path)).items()}
         for key in self._codecs.images:
             frames = [_decode_image(m, path) for m in topics.get(image_topic(key), [])]
             shape = self.info.features.features[key].shape

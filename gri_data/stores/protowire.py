@@ -131,9 +131,7 @@ class StepCodec:
         parts = []
         for f in self.fields:
             values = np.ascontiguousarray(columns[f.key], dtype=f.wire_dtype).reshape(length, -1)
-            parts.append(
-                np.broadcast_to(np.frombuffer(f.header, np.uint8), (length, len(f.header)))
-            )
+            parts.append(np.broadcast_to(np.frombuffer(f.header, np.uint8), (length, len(f.header))))
             parts.append(values.view(np.uint8).reshape(length, -1))
         if not parts:
             return np.zeros((length, 0), np.uint8)

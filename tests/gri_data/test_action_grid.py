@@ -76,9 +76,7 @@ def test_unsorted_axis_and_out_of_range_index_raise() -> None:
 
 
 def test_wrapper_gives_discrete_space() -> None:
-    env = DiscreteActionWrapper(
-        gym.make("MountainCarContinuous-v0"), ActionGrid.from_spec("5", [-1], [1])
-    )
+    env = DiscreteActionWrapper(gym.make("MountainCarContinuous-v0"), ActionGrid.from_spec("5", [-1], [1]))
     assert env.action_space == gym.spaces.Discrete(5)
     env.reset(seed=0)
     assert np.array_equal(env.action(4), [1.0])

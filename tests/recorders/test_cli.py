@@ -37,17 +37,13 @@ def test_record_demos_writes_the_dataset_and_a_summary(tmp_path: Path) -> None:
         ],
     )
     assert result.exit_code == 0, result.output
-    assert (
-        "episodes" in result.output and "27x4" in result.output and "quantisation" in result.output
-    )
+    assert "episodes" in result.output and "27x4" in result.output and "quantisation" in result.output
     reader = open_dataset(out)
     assert reader.format == "lerobot" and len(reader) == 2 and reader.num_frames == 20
     assert [reader.episode_metadata(i).seed for i in range(2)] == [3, 4]
     assert reader.info.action_grid is not None and reader.info.action_grid.n == 108
     ep = reader[1]
-    assert ep.action_discrete is not None and np.all(
-        (ep.action_discrete >= 0) & (ep.action_discrete < 108)
-    )
+    assert ep.action_discrete is not None and np.all((ep.action_discrete >= 0) & (ep.action_discrete < 108))
 
 
 def test_bad_input_is_one_line_and_exit_2(tmp_path: Path) -> None:

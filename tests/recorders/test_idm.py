@@ -19,9 +19,7 @@ def drive(env_id: str, seeds: range, steps: int, quantise: bool) -> tuple[float,
         for _ in range(steps):
             command = expert(obs)
             assert command.shape == (2,) and np.all(np.abs(command) <= 1)
-            obs, reward, terminated, truncated, _ = env.step(
-                grid.quantise(command) if quantise else command
-            )
+            obs, reward, terminated, truncated, _ = env.step(grid.quantise(command) if quantise else command)
             total, count = total + reward, count + 1
             if terminated or truncated:
                 crashes += int(terminated)

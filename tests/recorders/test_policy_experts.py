@@ -44,9 +44,7 @@ def test_gri_checkpoint_policy(tmp_path: Path) -> None:
     record_with(tmp_path, f"policy:{tmp_path}")  # a run directory works too
     reader = open_dataset(tmp_path / "ds")
     ep = reader[0]
-    assert (
-        reader.info.action_grid is None and ep.action_discrete is None and ep.action_expert is None
-    )
+    assert reader.info.action_grid is None and ep.action_discrete is None and ep.action_expert is None
     with torch.no_grad():
         expected = net(torch.as_tensor(ep.observations["observation.state"])).numpy()
     assert np.allclose(ep.action, expected, atol=1e-6)

@@ -35,11 +35,7 @@ def test_records_quantised_idm_episodes(tmp_path: Path, fmt: str) -> None:
     grid = highway_grid()
     assert reader.info.action_grid == grid and reader.info.fps == 5.0
     for i, ep in enumerate(reader):
-        assert (
-            ep.metadata.seed == 5 + i
-            and ep.metadata.source == "expert"
-            and ep.metadata.expert == "idm"
-        )
+        assert ep.metadata.seed == 5 + i and ep.metadata.source == "expert" and ep.metadata.expert == "idm"
         assert ep.metadata.env_config["policy_frequency"] == 5.0
         assert ep.metadata.env_config["action"] == {"type": "ContinuousAction"}
         assert ep.action_discrete is not None and ep.action_expert is not None
@@ -50,9 +46,7 @@ def test_records_quantised_idm_episodes(tmp_path: Path, fmt: str) -> None:
         assert ep.truncated[-1] and not ep.terminated.any()
         assert ep.reward.mean() > 0.5
     assert summary.quantisation_mean is not None and summary.quantisation_max is not None
-    assert all(
-        m <= x for m, x in zip(summary.quantisation_mean, summary.quantisation_max, strict=True)
-    )
+    assert all(m <= x for m, x in zip(summary.quantisation_mean, summary.quantisation_max, strict=True))
     assert summary.reward_per_step == pytest.approx(sum(summary.returns) / 24)
 
 
@@ -100,9 +94,7 @@ def test_existing_dataset_is_refused_before_recording(tmp_path: Path) -> None:
     with pytest.raises(DatasetExistsError):
         record(config(tmp_path, episodes=1))
     record(config(tmp_path, episodes=1, mode="append", seed=1))
-    assert [
-        m.seed for m in (open_dataset(tmp_path / "ds").episode_metadata(i) for i in range(2))
-    ] == [0, 1]
+    assert [m.seed for m in (open_dataset(tmp_path / "ds").episode_metadata(i) for i in range(2))] == [0, 1]
 
 
 def test_idm_refuses_non_highway_envs(tmp_path: Path) -> None:

@@ -60,9 +60,7 @@ def test_lerobot_dataset_without_our_metadata_reads_with_defaults(tmp_path: Path
     assert np.array_equal(ep.reward, expected.reward)
     assert np.array_equal(ep.action_discrete, expected.action_discrete)
     assert ep.metadata.env_id == "unknown" and ep.metadata.source == "expert"
-    assert np.array_equal(
-        ep.final_observation["observation.state"], ep.observations["observation.state"][-1]
-    )
+    assert np.array_equal(ep.final_observation["observation.state"], ep.observations["observation.state"][-1])
     assert reader.info.action_grid is None
 
 

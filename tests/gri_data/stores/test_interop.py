@@ -26,14 +26,10 @@ def test_lerobot_output_loads_with_lerobot_and_datasets(tmp_path: Path) -> None:
     assert "observation.images.front" in ds.meta.video_keys
     frame = ds[6]  # the second frame of episode 1
     assert int(frame["episode_index"]) == 1
-    assert np.allclose(
-        frame["observation.state"].numpy(), episodes[1].observations["observation.state"][1]
-    )
+    assert np.allclose(frame["observation.state"].numpy(), episodes[1].observations["observation.state"][1])
     assert tuple(frame["observation.images.front"].shape) == (3, 32, 48)
 
-    table = datasets.load_dataset(
-        "parquet", data_files=str(root / "data/*/*.parquet"), split="train"
-    )
+    table = datasets.load_dataset("parquet", data_files=str(root / "data/*/*.parquet"), split="train")
     assert table.num_rows == 11
     assert np.allclose(np.asarray(table[0]["action"], np.float32), episodes[0].action[0])
     assert np.isclose(np.ravel(table[5]["next.reward"])[0], episodes[1].reward[0])

@@ -22,17 +22,13 @@ def assert_same(a: Episode, b: Episode) -> None:
     assert sorted(a.final_observation) == sorted(b.final_observation)
     for key, value in a.final_observation.items():
         got = b.final_observation[key]
-        assert (
-            got.dtype == value.dtype and got.shape == value.shape and np.array_equal(got, value)
-        ), key
+        assert got.dtype == value.dtype and got.shape == value.shape and np.array_equal(got, value), key
     assert a.metadata == b.metadata
 
 
 @pytest.mark.parametrize("camera", [False, True], ids=["state", "camera"])
 @pytest.mark.parametrize(("fmt", "options"), STORES, ids=[s[0] for s in STORES])
-def test_round_trip_is_bit_exact(
-    tmp_path: Path, fmt: str, options: dict[str, str], camera: bool
-) -> None:
+def test_round_trip_is_bit_exact(tmp_path: Path, fmt: str, options: dict[str, str], camera: bool) -> None:
     episodes = [make_episode(length=8 + i, seed=i, camera=camera) for i in range(3)]
     with create_writer(tmp_path / "ds", fmt, **options) as writer:
         for ep in episodes:
@@ -75,9 +71,7 @@ def test_append_adds_episodes(tmp_path: Path, fmt: str, options: dict[str, str])
 def test_lerobot_video_cameras_decode_close(tmp_path: Path) -> None:
     """Video is lossy; frames must still decode to the right shape and roughly the right pixels."""
     ep = make_episode(length=6, camera=True)
-    smooth = np.broadcast_to(
-        np.linspace(0, 255, 48, dtype=np.uint8)[None, None, :, None], (6, 32, 48, 3)
-    )
+    smooth = np.broadcast_to(np.linspace(0, 255, 48, dtype=np.uint8)[None, None, :, None], (6, 32, 48, 3))
     ep.observations["observation.images.front"] = np.ascontiguousarray(smooth)
     with create_writer(tmp_path / "ds", "lerobot") as writer:
         writer.add(ep)
@@ -85,6 +79,4 @@ def test_lerobot_video_cameras_decode_close(tmp_path: Path) -> None:
     frames = loaded.observations["observation.images.front"]
     assert frames.shape == (6, 32, 48, 3) and frames.dtype == np.uint8
     assert np.abs(frames.astype(int) - smooth.astype(int)).mean() < 12
-    assert np.array_equal(
-        loaded.observations["observation.state"], ep.observations["observation.state"]
-    )
+    assert np.array_equal(loaded.observations["observation.state"], ep.observations["observation.state"])

@@ -1,0 +1,1 @@
+"""Converters: format-to-format streaming conversion, Minari import, inspection and validation."""
