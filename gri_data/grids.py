@@ -42,7 +42,8 @@ def highway_grid(spec: str = DEFAULT_HIGHWAY_SPEC) -> ActionGrid:
     u = np.linspace(-1.0, 1.0, n_steer) if n_steer > 1 else np.zeros(1)
     throttle = np.linspace(-1.0, 0.5, n_throttle) if n_throttle > 1 else np.zeros(1)
     steering = u * np.abs(u)
-    return ActionGrid.from_values([throttle, steering], ["acceleration", "steering"], f"{n_steer}x{n_throttle}")
+    label = f"{n_steer}x{n_throttle}"
+    return ActionGrid.from_values([throttle, steering], ["acceleration", "steering"], label)
 
 
 def grid_for(env_id: str, space: gym.Space, spec: str | None) -> ActionGrid | None:
