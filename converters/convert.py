@@ -147,6 +147,11 @@ class _Requantiser:
 
     def __call__(self, episode: Episode) -> Episode:
         command = episode.action if episode.action_expert is None else episode.action_expert
-        metadata = dataclasses.replace(episode.metadata, action_grid=self.grid.to_json())
+        old = episode.metadata.action_grid
+        extra = {
+            **episode.metadata.extra,
+            "quantised_after_recording": ActionGrid.from_json(old).spec if old else None,
+        }
+        metadata = dataclasses.replace(episode.metadata, action_grid=self.grid.to_json(), extra=extra)
         index = self.grid.encode(command).reshape(-1)
         return dataclasses.replace(episode, action_discrete=index, metadata=metadata)

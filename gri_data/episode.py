@@ -177,6 +177,8 @@ class Episode:
         record = self.metadata.to_json()
         record["episode_return"] = self.episode_return
         record["length"] = self.length
+        record["max_reward"] = float(self.reward.max()) if self.length else None
+        record["crashed"] = self.crashed
         return record
 
     @classmethod

@@ -30,6 +30,7 @@ from gri_data.episode import Episode, EpisodeMetadata
 from gri_data.errors import CorruptEpisodeError, DatasetError, DatasetNotFoundError, UnsafePathError
 from gri_data.features import Feature, FeatureSpec
 from gri_data.stores.base import DatasetInfo, DatasetReader, EpisodeWriter, WriteMode
+from gri_data.stores.card import write_card
 
 LEROBOT_INFO = "meta/info.json"
 SIDECAR_DIR = "meta/gri_data"
@@ -157,6 +158,17 @@ class LeRobotWriter(EpisodeWriter):
         if self._dataset is not None:
             with _quiet_lerobot():
                 self._dataset.finalize()
+        if self.info is not None and (self.target / SIDECAR_EPISODES).is_file():
+            write_card(self.target, self.info, read_records(self.target))
+
+
+def read_records(root: Path) -> list[dict[str, Any]]:
+    """The per-episode metadata records of the sidecar, in episode order."""
+    path = root / SIDECAR_EPISODES
+    if not path.is_file():
+        return []
+    records = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    return sorted(records, key=lambda r: int(r["episode_index"]))
 
 
 def _numpy_column(column: Any, feat: Feature) -> np.ndarray:
@@ -211,7 +223,7 @@ class LeRobotReader(DatasetReader):
         else:
             self.info = DatasetInfo("lerobot", self._spec_from_lerobot(), float(self.meta.fps), None)
             self.camera_storage = "video"
-        self._records = self._read_records()
+        self._records = read_records(self.root)
 
     def _spec_from_lerobot(self) -> FeatureSpec:
         """Our spec from lerobot's features: known keys only; (1,) scalars become ()."""
@@ -228,13 +240,6 @@ class LeRobotReader(DatasetReader):
         if F.ACTION not in out:
             raise DatasetError(f"{self.root} has no '{F.ACTION}' feature; gri-data needs actions")
         return FeatureSpec(out)
-
-    def _read_records(self) -> list[dict[str, Any]]:
-        path = self.root / SIDECAR_EPISODES
-        if not path.is_file():
-            return []
-        records = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
-        return sorted(records, key=lambda r: int(r["episode_index"]))
 
     def __len__(self) -> int:
         """Number of episodes."""
