@@ -17,7 +17,8 @@ runner = CliRunner()
 
 
 def write(root: Path, fmt: str = "mcap", n: int = 3) -> list:
-    episodes = [make_episode(length=5 + i, seed=i, source="expert" if i < 2 else "exploration") for i in range(n)]
+    sources = ["expert", "expert", "exploration"]
+    episodes = [make_episode(length=5 + i, seed=i, source=sources[i]) for i in range(n)]
     with create_writer(root, fmt) as writer:
         for ep in episodes:
             writer.add(ep)
@@ -35,7 +36,8 @@ def test_json_field_by_field(tmp_path: Path, fmt: str) -> None:
     assert data["returns"] == pytest.approx([ep.episode_return for ep in episodes])
     assert data["sources"] == ["expert", "expert", "exploration"]
     assert data["lengths"] == [5, 6, 7]
-    assert data["action_grid"]["spec"] == GRID.spec and data["action_grid"]["names"] == ["steering", "throttle"]
+    assert data["action_grid"]["spec"] == GRID.spec
+    assert data["action_grid"]["names"] == ["steering", "throttle"]
     assert data["feature_names"] == sorted(episodes[0].columns())
     assert data["features"]["observation.state"] == {"dtype": "float32", "shape": [17]}
     expected = np.bincount(np.concatenate([ep.action_discrete for ep in episodes]), minlength=GRID.n)
@@ -101,3 +103,43 @@ def test_convert_cli(tmp_path: Path) -> None:
     again = runner.invoke(convert_app, [str(tmp_path / "ds"), str(tmp_path / "lr"), "--quiet"])
     assert again.exit_code == 2 and again.output.startswith("error: ")
     assert runner.invoke(inspect_app, [str(tmp_path / "nothing")]).exit_code == 2
+
+
+def test_camera_dataset_works_with_lerobot_dataset_viz(tmp_path: Path) -> None:
+    """The HF visualizer needs a video feature and 1-D float32 features; lerobot's own viewer runs."""
+    import os
+    import subprocess
+    import sys
+
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    root = tmp_path / "ds"
+    with create_writer(root, "lerobot") as writer:
+        writer.add(make_episode(length=6, camera=True))
+    meta = LeRobotDataset("local/ds", root=root).meta
+    assert meta.video_keys == ["observation.images.front"]
+    for key in ("observation.state", "action", "next.reward"):
+        assert meta.features[key]["dtype"] == "float32" and len(meta.features[key]["shape"]) == 1
+    viz = Path(sys.executable).with_name("lerobot-dataset-viz")
+    out = tmp_path / "viz"
+    subprocess.run(
+        [
+            str(viz),
+            "--repo-id",
+            "local/ds",
+            "--root",
+            str(root),
+            "--episode-index",
+            "0",
+            "--save",
+            "1",
+            "--output-dir",
+            str(out),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=300,
+        env={**os.environ, "HF_HUB_OFFLINE": "1"},
+    )
+    saved = list(out.glob("*.rrd"))
+    assert len(saved) == 1 and saved[0].stat().st_size > 1000
