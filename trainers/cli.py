@@ -59,12 +59,16 @@ def train_from_dataset(
     ] = False,
     updates_per_step: Annotated[float, typer.Option(help="Updates per transition added.")] = 1.0,
     min_buffer: Annotated[int, typer.Option(help="Transitions before updates start.")] = 1_000,
-    batch_size: Annotated[int, typer.Option(help="Batch size.")] = 64,
+    batch_size: Annotated[
+        int | None, typer.Option(help="Batch size (default 64 DQN/IQN, 256 SAC/DDPG).")
+    ] = None,
     buffer_size: Annotated[int, typer.Option(help="Replay capacity.")] = 100_000,
     gamma: Annotated[
         float | None, typer.Option(help="Discount (default 0.95 on highway-env, else 0.99).")
     ] = None,
-    n_step: Annotated[int, typer.Option(help="n-step returns.")] = 3,
+    n_step: Annotated[
+        int | None, typer.Option(help="n-step returns (default 3 DQN/IQN, 1 SAC/DDPG).")
+    ] = None,
     lr: Annotated[
         float | None, typer.Option(help="Learning rate (default 5e-4 DQN/IQN, 3e-4 SAC/DDPG).")
     ] = None,

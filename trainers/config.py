@@ -29,7 +29,9 @@ class TrainConfig:
         sqil: The SQIL baseline: r_demo = 1 and exploration rewards set to 0.
         updates_per_step: Gradient updates per transition added, from either source.
         min_buffer: Updates start once the buffer holds this many transitions.
-        batch_size, buffer_size, gamma, n_step, lr, hidden: The usual.
+        batch_size: 64 for DQN/IQN, 256 for SAC/DDPG by default.
+        n_step: 3 for DQN/IQN (as in Rainbow), 1 for SAC/DDPG by default.
+        buffer_size, gamma, lr, hidden: The usual.
         prioritized: Proportional prioritized replay (DQN family).
         double, dueling: DQN switches.
         target_update: Hard target update period, in updates (DQN family).
@@ -53,10 +55,10 @@ class TrainConfig:
     sqil: bool = False
     updates_per_step: float = 1.0
     min_buffer: int = 1_000
-    batch_size: int = 64
+    batch_size: int | None = None
     buffer_size: int = 100_000
     gamma: float | None = None
-    n_step: int = 3
+    n_step: int | None = None
     lr: float | None = None
     hidden: tuple[int, ...] = (256, 256)
     prioritized: bool = True
@@ -82,6 +84,8 @@ class TrainConfig:
         self.hidden = tuple(int(h) for h in self.hidden)
         if self.algo not in ALGOS:
             raise ValueError(f"--algo must be one of {', '.join(ALGOS)}, got '{self.algo}'")
+        self.batch_size = self.batch_size or (64 if self.discrete else 256)
+        self.n_step = self.n_step or (3 if self.discrete else 1)
         if not 0.0 <= self.p_demo <= 1.0:
             raise ValueError(f"--p-demo is a probability in [0, 1], got {self.p_demo}")
         if self.p_demo == 1.0:
@@ -92,9 +96,9 @@ class TrainConfig:
             raise ValueError("--sqil needs --dataset")
         positive = {
             "steps": self.steps,
-            "batch_size": self.batch_size,
+            "batch_size": self.batch,
             "buffer_size": self.buffer_size,
-            "n_step": self.n_step,
+            "n_step": self.n,
             "eval_every": self.eval_every,
             "target_update": self.target_update,
         }
@@ -107,6 +111,16 @@ class TrainConfig:
             raise ValueError(f"--gamma must be in (0, 1], got {self.gamma}")
         if self.device not in ("auto", "cpu", "cuda"):
             raise ValueError(f"--device must be auto, cpu or cuda, got '{self.device}'")
+
+    @property
+    def batch(self) -> int:
+        """The batch size in force."""
+        return self.batch_size or (64 if self.discrete else 256)
+
+    @property
+    def n(self) -> int:
+        """The n of n-step returns in force."""
+        return self.n_step or (3 if self.discrete else 1)
 
     @property
     def discrete(self) -> bool:

@@ -89,3 +89,56 @@ def iqn_loss(
     per_sample = rho.mean(2).sum(1)
     td_abs = delta.detach().abs().mean((1, 2))
     return LossOut((weights * per_sample).mean(), td_abs)
+
+
+def sac_critic_loss(
+    q1: torch.Tensor,
+    q2: torch.Tensor,
+    rewards: torch.Tensor,
+    discounts: torch.Tensor,
+    next_q1_target: torch.Tensor,
+    next_q2_target: torch.Tensor,
+    next_log_prob: torch.Tensor,
+    alpha: torch.Tensor,
+    weights: torch.Tensor,
+) -> LossOut:
+    """SAC's twin soft Q targets (Haarnoja et al. 2018b, eq. 5 with clipped double Q).
+
+    ``y = r + discount * (min(Q1', Q2')(s', a') - alpha * log pi(a'|s'))`` with ``a' ~ pi(.|s')``;
+    the loss is the IS-weighted squared error of both critics.
+    """
+    with torch.no_grad():
+        soft_value = torch.min(next_q1_target, next_q2_target) - alpha * next_log_prob
+        target = rewards + discounts * soft_value
+    loss = (weights * ((q1 - target) ** 2 + (q2 - target) ** 2)).mean() * 0.5
+    return LossOut(loss, ((q1 - target).abs() + (q2 - target).abs()).detach() / 2)
+
+
+def sac_actor_loss(
+    q1_pi: torch.Tensor, q2_pi: torch.Tensor, log_prob: torch.Tensor, alpha: torch.Tensor
+) -> torch.Tensor:
+    """``E[alpha * log pi(a|s) - min(Q1, Q2)(s, a)]`` with ``a ~ pi(.|s)`` reparameterised."""
+    return (alpha * log_prob - torch.min(q1_pi, q2_pi)).mean()
+
+
+def sac_alpha_loss(log_alpha: torch.Tensor, log_prob: torch.Tensor, target_entropy: float) -> torch.Tensor:
+    """Automatic entropy tuning: ``-log_alpha * (log pi + target_entropy)`` (Haarnoja 2018b, eq. 18)."""
+    return -(log_alpha * (log_prob.detach() + target_entropy)).mean()
+
+
+def ddpg_critic_loss(
+    q: torch.Tensor,
+    rewards: torch.Tensor,
+    discounts: torch.Tensor,
+    next_q_target: torch.Tensor,
+    weights: torch.Tensor,
+) -> LossOut:
+    """DDPG's critic (Lillicrap et al. 2016): ``y = r + discount * Q'(s', mu'(s'))``, squared error."""
+    with torch.no_grad():
+        target = rewards + discounts * next_q_target
+    return LossOut((weights * (q - target) ** 2).mean(), (q - target).abs().detach())
+
+
+def ddpg_actor_loss(q_pi: torch.Tensor) -> torch.Tensor:
+    """DDPG's deterministic policy gradient: maximise ``Q(s, mu(s))``."""
+    return -q_pi.mean()

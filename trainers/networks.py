@@ -72,3 +72,66 @@ class IqnGreedy(nn.Module):
         """(B, D) -> (B, A) mean quantile values."""
         taus = self.taus[None, :].expand(obs.shape[0], -1)
         return self.network(obs, taus).mean(1)
+
+
+class Critic(nn.Module):
+    """Q(s, a) for continuous actions."""
+
+    def __init__(self, obs_dim: int, action_dim: int, hidden: list[int]) -> None:
+        """An MLP on the concatenated state and action."""
+        super().__init__()
+        self.net = mlp([obs_dim + action_dim, *hidden, 1])
+
+    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """(B, D), (B, A) -> (B,)."""
+        return self.net(torch.cat([obs, action], 1)).squeeze(1)
+
+
+class SquashedGaussianActor(nn.Module):
+    """SAC's policy: a tanh-squashed Gaussian scaled to the action bounds."""
+
+    def __init__(
+        self, obs_dim: int, action_dim: int, hidden: list[int], low: torch.Tensor, high: torch.Tensor
+    ) -> None:
+        """Torso, mean and log-std heads; the bounds are buffers so they travel with the module."""
+        super().__init__()
+        self.torso = mlp([obs_dim, *hidden], last_activation=True)
+        self.mean = nn.Linear(hidden[-1], action_dim)
+        self.log_std = nn.Linear(hidden[-1], action_dim)
+        self.scale: torch.Tensor
+        self.offset: torch.Tensor
+        self.register_buffer("scale", (high - low) / 2)
+        self.register_buffer("offset", (high + low) / 2)
+
+    def sample(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """A reparameterised action and its log-probability (with the tanh correction)."""
+        features = self.torso(obs)
+        mean, log_std = self.mean(features), self.log_std(features).clamp(-20.0, 2.0)
+        normal = torch.distributions.Normal(mean, log_std.exp())
+        raw = normal.rsample()
+        squashed = torch.tanh(raw)
+        log_prob = normal.log_prob(raw) - torch.log(self.scale * (1 - squashed.pow(2)) + 1e-6)
+        return squashed * self.scale + self.offset, log_prob.sum(1)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """The deterministic action ``tanh(mean)``, used for evaluation and export."""
+        return torch.tanh(self.mean(self.torso(obs))) * self.scale + self.offset
+
+
+class DeterministicActor(nn.Module):
+    """DDPG's policy mu(s), tanh-scaled to the action bounds."""
+
+    def __init__(
+        self, obs_dim: int, action_dim: int, hidden: list[int], low: torch.Tensor, high: torch.Tensor
+    ) -> None:
+        """An MLP with a tanh output."""
+        super().__init__()
+        self.net = mlp([obs_dim, *hidden, action_dim])
+        self.scale: torch.Tensor
+        self.offset: torch.Tensor
+        self.register_buffer("scale", (high - low) / 2)
+        self.register_buffer("offset", (high + low) / 2)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """(B, D) -> (B, A) actions within the bounds."""
+        return torch.tanh(self.net(obs)) * self.scale + self.offset

@@ -58,7 +58,7 @@ class Trainer:
             action_shape,
             action_dtype,
             self.setup.gamma,
-            config.n_step,
+            config.n,
             prioritized=config.prioritized and config.discrete,
         )
         reader = self.setup.reader
@@ -101,7 +101,8 @@ class Trainer:
             n.demo_transitions += len(arrays.rewards)
             n.demo_episodes += 1
         else:
-            epsilon = self.epsilon()
+            # Continuous backbones act uniformly at random until updates start (SB3's learning_starts).
+            epsilon = self.epsilon() if c.discrete else float(self.buffer.size < c.min_buffer)
             actor = PolicyActor(lambda obs: self.backbone.act(obs, True, self.rng, epsilon), self.setup.grid)
             seed = EXPLORE_SEED + 10_000 * c.seed + n.explore_episodes
             episode = self.explorer.run(actor, seed)
@@ -119,7 +120,7 @@ class Trainer:
         n.pending_updates += added * c.updates_per_step
         self.buffer.beta = 0.4 + 0.6 * min(1.0, n.env_steps / c.steps)
         while n.pending_updates >= 1.0:
-            batch = self.buffer.sample(c.batch_size, self.rng, self.device)
+            batch = self.buffer.sample(c.batch, self.rng, self.device)
             loss, td_abs = self.backbone.update(batch)
             self.buffer.update_priorities(batch.indices, td_abs)
             n.losses.append(loss)

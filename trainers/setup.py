@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import gymnasium as gym
+import numpy as np
 
 from gri_data import features as F
 from gri_data.action_grid import ActionGrid
@@ -28,6 +29,8 @@ class RunSetup:
     gamma: float
     r_demo: float
     fps: float
+    action_low: np.ndarray | None = None
+    action_high: np.ndarray | None = None
 
 
 def resolve(config: TrainConfig) -> RunSetup:
@@ -54,7 +57,11 @@ def resolve(config: TrainConfig) -> RunSetup:
     env.close()
     # highway-fast-v0 at 5 Hz: 0.95 looks ~4 s ahead; MuJoCo's usual 0.99 elsewhere.
     gamma = config.gamma if config.gamma is not None else (0.95 if is_highway_env(config.env_id) else 0.99)
-    return RunSetup(reader, spec, grid, int(obs_space.shape[0]), int(action_dim), gamma, r_demo, fps)
+    low = np.asarray(action_space.low, np.float32) if isinstance(action_space, gym.spaces.Box) else None
+    high = np.asarray(action_space.high, np.float32) if isinstance(action_space, gym.spaces.Box) else None
+    return RunSetup(
+        reader, spec, grid, int(obs_space.shape[0]), int(action_dim), gamma, r_demo, fps, low, high
+    )
 
 
 def _env_spec(config: TrainConfig, reader: DatasetReader | None) -> EnvSpec:

@@ -184,3 +184,60 @@ def test_cli_smoke_and_bad_input(tmp_path: Path, demos: Path) -> None:
     assert len(read_metrics(tmp_path / "run")) == 1
     bad = runner.invoke(app, ["--env", ENV, "--out", str(tmp_path / "x"), "--p-demo", "2"])
     assert bad.exit_code == 2 and bad.output.startswith("error: ") and "p-demo" in bad.output
+
+
+@pytest.mark.parametrize("algo", ["sac", "ddpg"])
+def test_continuous_gri_on_mujoco(tmp_path: Path, algo: str) -> None:
+    demos = tmp_path / "demos"
+    record(
+        RecordConfig(
+            "HalfCheetah-v5",
+            "policy:tests.recorders.policies:half_throttle",
+            2,
+            demos,
+            format="mcap",
+            max_steps=30,
+        )
+    )
+    best = max(float(ep.reward.max()) for ep in open_dataset(demos))
+    config = small(
+        tmp_path / "run",
+        demos,
+        env_id="HalfCheetah-v5",
+        algo=algo,
+        max_episode_steps=30,
+        steps=120,
+        eval_every=60,
+        p_demo=0.5,
+        batch_size=16,
+        n_step=None,
+    )
+    trainer = train(config)
+    assert trainer.setup.r_demo == pytest.approx(best)  # the paper's MuJoCo choice, from the stored rewards
+    size = trainer.buffer.size
+    assert np.allclose(trainer.buffer.rewards[:size][trainer.buffer.is_demo[:size]], best)
+    assert trainer.buffer.actions.shape[1] == 6 and trainer.backbone.updates > 0
+    assert len(read_metrics(tmp_path / "run")) == 2
+    record(
+        RecordConfig(
+            "HalfCheetah-v5", f"policy:{tmp_path / 'run'}", 1, tmp_path / "again", format="mcap", max_steps=5
+        )
+    )
+    assert open_dataset(tmp_path / "again")[0].action.shape == (5, 6)
+
+
+def test_expert_training_needs_no_dataset(tmp_path: Path) -> None:
+    trainer = train(
+        small(
+            tmp_path / "run",
+            None,
+            env_id="HalfCheetah-v5",
+            algo="sac",
+            max_episode_steps=30,
+            steps=60,
+            eval_every=60,
+            batch_size=16,
+            n_step=None,
+        )
+    )
+    assert trainer.counters.demo_transitions == 0 and trainer.backbone.updates > 0
