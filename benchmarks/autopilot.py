@@ -21,7 +21,7 @@ from common import machine
 
 from gri_data.envs import EnvSpec, highway_config, make_env
 from gri_data.grids import highway_grid
-from recorders.experts.idm import IdmAutopilot
+from recorders.experts.idm import UNSUPPORTED_REASON, IdmAutopilot
 
 
 def run_idmvehicle(
@@ -60,6 +60,7 @@ def run_policy(
 ) -> list[tuple[float, int, bool]]:
     env = make_env(EnvSpec(env_id, highway_config(frequency)))
     grid, expert = highway_grid(), IdmAutopilot()
+    UNSUPPORTED_REASON.pop(env_id, None)  # measure refused tasks too: the refusal rests on these figures
     out = []
     for seed in seeds:
         obs, _ = env.reset(seed=seed)

@@ -18,13 +18,13 @@ import numpy as np
 
 from gri_data.errors import GriDataError
 
-#: Tasks where the model does not apply, with the reason given to the user. Measured over 5
+#: Tasks where the model does not apply, with the reason given to the user. Measured over 10
 #: seeded episodes (benchmarks/autopilot.py): on intersection-v0 highway-env's own IDMVehicle
-#: crashes in 60% of episodes and this autopilot in all of them, because IDM follows the vehicle
-#: ahead in its lane and has no notion of right of way at a crossing.
+#: crashes in 20% of episodes and this autopilot in 50%, because IDM follows the vehicle ahead in
+#: its lane and has no notion of right of way at a crossing.
 UNSUPPORTED_REASON = {
     "intersection-v0": "IDM/MOBIL has no right-of-way logic, so it crashes at the crossing in "
-    "most episodes (see BENCHMARKS.md); record a trained policy with --expert policy:PATH instead",
+    "half the episodes (see BENCHMARKS.md); record a trained policy with --expert policy:PATH instead",
     "parking-v0": "parking is a goal-reaching task with no lanes to follow",
 }
 
