@@ -11,6 +11,7 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e '.[dev]'
 	@bash scripts/system-deps.sh
+	@if command -v npm >/dev/null 2>&1; then npm install --silent --prefix tests/interop || echo "npm install failed: the Foxglove-reader test will fail"; fi
 	@touch $(STAMP)
 
 setup: $(STAMP)
