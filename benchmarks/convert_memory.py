@@ -77,7 +77,7 @@ def main() -> None:
             raw_mb = size * 1000 * (64 * 64 * 3 + 17 * 4 + 6 * 4 + 6) / 1e6
             results.append({"episodes": size, "raw_MB": raw_mb, "peak_rss_MB": rss})
             print(
-                f"{size:3d} episodes ({raw_mb:6.0f} MB raw): peak RSS of convert-demos mcap->lerobot {rss:6.0f} MB",
+                f"{size:3d} episodes ({raw_mb:6.0f} MB raw): peak RSS mcap->lerobot {rss:6.0f} MB",
                 flush=True,
             )
     if args.json:
