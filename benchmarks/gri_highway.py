@@ -216,7 +216,7 @@ def main() -> None:
     parser.add_argument("--eval-episodes", type=int, default=5)
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--parallel", type=int, default=2)
-    parser.add_argument("--no-sb3", action="store_true")
+    parser.add_argument("--sb3-seeds", type=int, default=None, help="SB3 seeds (default: --seeds; 0 skips SB3)")
     parser.add_argument("--out", default="/work/bench/gri")
     parser.add_argument("--json", default="benchmarks/results/gri_highway.json")
     parser.add_argument("--sb3-seed", type=int, default=None, help=argparse.SUPPRESS)
@@ -226,8 +226,7 @@ def main() -> None:
         return
     Path(args.out).mkdir(parents=True, exist_ok=True)
     jobs = [(m, s) for s in range(args.seeds) for m in METHODS]
-    if not args.no_sb3:
-        jobs += [("SB3 DQN", s) for s in range(args.seeds)]
+    jobs += [("SB3 DQN", s) for s in range(args.seeds if args.sb3_seeds is None else args.sb3_seeds)]
     with ThreadPoolExecutor(args.parallel) as pool:
         futures = [
             pool.submit(sb3 if m == "SB3 DQN" else ours, *((s, args) if m == "SB3 DQN" else (m, s, args)))
