@@ -216,7 +216,7 @@ def main() -> None:
     parser.add_argument("--eval-episodes", type=int, default=5)
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--parallel", type=int, default=2)
-    parser.add_argument("--sb3-seeds", type=int, default=None, help="SB3 seeds (default: --seeds; 0 skips SB3)")
+    parser.add_argument("--sb3-seeds", type=int, default=None, help="default: --seeds; 0 skips SB3")
     parser.add_argument("--out", default="/work/bench/gri")
     parser.add_argument("--json", default="benchmarks/results/gri_highway.json")
     parser.add_argument("--sb3-seed", type=int, default=None, help=argparse.SUPPRESS)
