@@ -46,8 +46,9 @@ class ConvertConfig:
             raise ValueError(f"--to must be lerobot or mcap, got '{self.to}'")
         if self.camera_storage not in ("video", "image"):
             raise ValueError(f"--camera-storage must be video or image, got '{self.camera_storage}'")
-        if Path(self.src).resolve() == self.dst.resolve():
-            raise ValueError("source and destination are the same folder; choose another DST")
+        src, dst = Path(self.src).resolve(), self.dst.resolve()
+        if src == dst or src in dst.parents or dst in src.parents:
+            raise ValueError(f"source {src} and destination {dst} overlap; choose a DST outside the source")
 
 
 @dataclass
@@ -146,12 +147,12 @@ class _Requantiser:
         return cls(grid)
 
     def __call__(self, episode: Episode) -> Episode:
-        command = episode.action if episode.action_expert is None else episode.action_expert
+        # the index must name what the env executed, or (s, a, s') would not match (noise steps)
         old = episode.metadata.action_grid
         extra = {
             **episode.metadata.extra,
             "quantised_after_recording": ActionGrid.from_json(old).spec if old else None,
         }
         metadata = dataclasses.replace(episode.metadata, action_grid=self.grid.to_json(), extra=extra)
-        index = self.grid.encode(command).reshape(-1)
+        index = self.grid.encode(episode.action).reshape(-1)
         return dataclasses.replace(episode, action_discrete=index, metadata=metadata)

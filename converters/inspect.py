@@ -93,7 +93,10 @@ def summarise(reader: DatasetReader) -> DatasetSummary:
         summary.env_ids.append(episode.metadata.env_id)
         max_rewards.append(float(episode.reward.max()) if episode.length else None)
         if histogram is not None and episode.action_discrete is not None:
-            histogram += np.bincount(episode.action_discrete, minlength=len(histogram))[: len(histogram)]
+            valid = episode.action_discrete[
+                (episode.action_discrete >= 0) & (episode.action_discrete < len(histogram))
+            ]
+            histogram += np.bincount(valid, minlength=len(histogram))
     summary.per_source = _per_source(summary, max_rewards)
     summary.action_histogram = histogram.tolist() if histogram is not None else None
     return summary

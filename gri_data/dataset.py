@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from gri_data.errors import DatasetNotFoundError
+from gri_data.errors import DatasetExistsError, DatasetNotFoundError
 from gri_data.stores.base import DatasetReader, EpisodeWriter, WriteMode
 from gri_data.stores.lerobot_store import LeRobotReader, LeRobotWriter, is_lerobot_dataset
 from gri_data.stores.mcap_store import McapReader, McapWriter, is_mcap_dataset
@@ -62,6 +62,17 @@ def create_writer(path: str | Path, fmt: str, mode: WriteMode = "create", **opti
     Raises:
         ValueError: for an unknown format.
     """
+    root = Path(path)
+    if (
+        mode == "overwrite"
+        and root.is_dir()
+        and any(root.iterdir())
+        and not (is_mcap_dataset(root) or is_lerobot_dataset(root))
+    ):
+        raise DatasetExistsError(
+            f"{root} holds files but no gri-data dataset; refusing to overwrite it "
+            "(choose an empty or new folder)"
+        )
     if fmt == "mcap":
         return McapWriter(path, mode, **options)
     if fmt == "lerobot":

@@ -46,12 +46,14 @@ class DiscreteBackbone:
             else IqnNetwork(obs_dim, n_actions, hidden)
         ).to(device)
         self.target = copy.deepcopy(self.online).requires_grad_(False)
+        # built once and moved with the network: its fixed taus must live on the same device
+        self._greedy = self.online if algo == "dqn" else IqnGreedy(self.online).to(device)  # type: ignore[arg-type]
         self.optimizer = torch.optim.Adam(self.online.parameters(), lr=settings.lr)
         self.updates = 0
 
     def policy_module(self) -> nn.Module:
         """The module exported into checkpoints: observations to action values."""
-        return self.online if self.algo == "dqn" else IqnGreedy(self.online)  # type: ignore[arg-type]
+        return self._greedy
 
     def act(self, obs: np.ndarray, explore: bool, rng: np.random.Generator, epsilon: float) -> int:
         """Epsilon-greedy while exploring, greedy otherwise."""

@@ -149,6 +149,8 @@ class ReplayBuffer:
 
     def add_episode(self, episode: EpisodeArrays) -> np.ndarray:
         """Insert every transition of an episode; returns their buffer indices."""
+        if len(episode.rewards) == 0:
+            return np.zeros(0, np.int64)
         returns, next_index, discounts = n_step_targets(
             episode.rewards, episode.terminated, self.gamma, self.n_step
         )

@@ -202,6 +202,7 @@ class Trainer:
             "buffer": self.buffer.state_dict(),
             "numpy_rng": json.dumps(self.rng.bit_generator.state),
             "torch_rng": torch.get_rng_state(),
+            "cuda_rng": torch.cuda.get_rng_state_all() if self.device.type == "cuda" else [],
             "counters": json.dumps(self.counters.__dict__),
             "policy": export_policy(self.backbone.policy_module().cpu(), kind, example, self.setup.grid),
         }
@@ -214,6 +215,8 @@ class Trainer:
         self.buffer.load_state_dict(state["buffer"])
         self.rng.bit_generator.state = json.loads(state["numpy_rng"])
         torch.set_rng_state(state["torch_rng"])
+        if self.device.type == "cuda" and state.get("cuda_rng"):
+            torch.cuda.set_rng_state_all(state["cuda_rng"])
         self.counters = Counters(**json.loads(state["counters"]))
         self.log.truncate_after(self.counters.env_steps)
 

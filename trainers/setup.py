@@ -49,10 +49,10 @@ def resolve(config: TrainConfig) -> RunSetup:
         raise FeatureMismatchError(
             f"{config.env_id}: the trainer needs a 1-D Box observation, got {obs_space}"
         )
-    if reader is not None:
-        _check_dataset(config, reader, obs_space.shape[0])
     action_space = env.action_space
     action_dim = action_space.shape[0] if isinstance(action_space, gym.spaces.Box) else 1
+    if reader is not None:
+        _check_dataset(config, reader, obs_space.shape[0], action_dim)
     r_demo = _r_demo(config, reader, env)
     env.close()
     # highway-fast-v0 at 5 Hz: 0.95 looks ~4 s ahead; MuJoCo's usual 0.99 elsewhere.
@@ -102,12 +102,18 @@ def _grid(config: TrainConfig, reader: DatasetReader | None, env: gym.Env) -> Ac
     return grid
 
 
-def _check_dataset(config: TrainConfig, reader: DatasetReader, obs_dim: int) -> None:
+def _check_dataset(config: TrainConfig, reader: DatasetReader, obs_dim: int, action_dim: int) -> None:
     state = reader.info.features.features.get(F.STATE)
     if state is None or state.shape != (obs_dim,):
         got = state.shape if state is not None else "none"
         raise FeatureMismatchError(
             f"{reader.root}: observation.state has shape {got} but {config.env_id} observes ({obs_dim},)"
+        )
+    action = reader.info.features.features.get(F.ACTION)
+    if action is None or action.shape != (action_dim,):
+        got = action.shape if action is not None else "none"
+        raise FeatureMismatchError(
+            f"{reader.root}: action has shape {got} but {config.env_id} takes ({action_dim},) actions"
         )
     if config.discrete and config.p_demo > 0 and F.ACTION_DISCRETE not in reader.info.features.features:
         raise FeatureMismatchError(

@@ -223,7 +223,7 @@ class LeRobotReader(DatasetReader):
         else:
             self.info = DatasetInfo("lerobot", self._spec_from_lerobot(), float(self.meta.fps), None)
             self.camera_storage = "video"
-        self._records = read_records(self.root)
+        self._records = {int(r["episode_index"]): r for r in read_records(self.root)}
 
     def _spec_from_lerobot(self) -> FeatureSpec:
         """Our spec from lerobot's features: known keys only; (1,) scalars become ()."""
@@ -252,8 +252,9 @@ class LeRobotReader(DatasetReader):
     def episode_metadata(self, index: int) -> EpisodeMetadata:
         """Our metadata record, or defaults from lerobot's info when there is none."""
         index = self._index(index)
-        if index < len(self._records):
-            return EpisodeMetadata.from_json(self._records[index])
+        record = self._records.get(index)
+        if record is not None:
+            return EpisodeMetadata.from_json(record)
         return EpisodeMetadata(
             env_id="unknown",
             fps=float(self.meta.fps),

@@ -232,10 +232,10 @@ class McapReader(DatasetReader):
         self.files: list[Path] = []
         self._lengths: list[int] = []
         self.next_index = 0
-        for path in sorted((self.root / EPISODES_DIR).iterdir()):
-            match = EPISODE_PATTERN.match(path.name)
-            if not match or not path.is_file():
-                continue
+        numbered = [
+            (EPISODE_PATTERN.match(p.name), p) for p in (self.root / EPISODES_DIR).iterdir() if p.is_file()
+        ]
+        for match, path in sorted(((m, p) for m, p in numbered if m), key=lambda mp: int(mp[0].group(1))):
             self.next_index = max(self.next_index, int(match.group(1)) + 1)
             length = self._probe(path)
             if length is not None:
@@ -293,6 +293,8 @@ class McapReader(DatasetReader):
         columns = self._codecs.step.decode(topics.get(STEP_TOPIC, []), str(path))
         final: dict[str, np.ndarray] = {}
         if self._codecs.final.fields:
+            if len(topics.get(FINAL_TOPIC, [])) != 1:
+                raise CorruptEpisodeError(f"{path} lacks its {FINAL_TOPIC} message")
             final = {k: v[0] for k, v in self._codecs.final.decode(topics[FINAL_TOPIC], str(path)).items()}
         for key in self._codecs.images:
             frames = [_decode_image(m, path) for m in topics.get(image_topic(key), [])]

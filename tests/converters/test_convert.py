@@ -91,3 +91,11 @@ def test_minari_import(tmp_path: Path, minari_dataset: str) -> None:
     path = Path(minari.storage.get_dataset_path(minari_dataset))
     convert(ConvertConfig(str(path), tmp_path / "mcap", to="mcap"))
     assert len(open_dataset(tmp_path / "mcap")) == 3
+
+
+def test_destination_inside_the_source_is_refused(tmp_path: Path) -> None:
+    write(tmp_path / "a", "mcap", False)
+    with pytest.raises(ValueError, match="overlap"):
+        ConvertConfig(str(tmp_path / "a"), tmp_path / "a" / "inner")
+    with pytest.raises(ValueError, match="overlap"):
+        ConvertConfig(str(tmp_path / "a"), tmp_path, overwrite=True)

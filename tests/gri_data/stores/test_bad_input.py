@@ -126,3 +126,20 @@ def test_mcap_info_names_are_checked(tmp_path: Path) -> None:
     assert len(open_dataset(root)) == 1
     info = json.loads((root / "gri_dataset.json").read_text())
     assert info["format"] == "gri-data-mcap"
+
+
+def test_overwrite_refuses_a_folder_that_is_not_a_dataset(tmp_path: Path) -> None:
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "thesis.tex").write_text("precious")
+    with pytest.raises(DatasetExistsError, match="no gri-data dataset"):
+        create_writer(tmp_path / "mine", "mcap", mode="overwrite")
+    assert (tmp_path / "mine" / "thesis.tex").read_text() == "precious"
+
+
+def test_mcap_episodes_sort_numerically(tmp_path: Path) -> None:
+    root = tmp_path / "ds"
+    write(root, "mcap", n=2)
+    (root / "episodes" / "episode_000001.mcap").rename(root / "episodes" / "episode_1000000.mcap")
+    reader = open_dataset(root)
+    assert [p.name for p in reader.files] == ["episode_000000.mcap", "episode_1000000.mcap"]
+    assert reader.next_index == 1_000_001
