@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import multiprocessing as mp
 import queue
 import threading
@@ -272,6 +273,8 @@ def record(
     summary = RecordSummary(out=config.out, format=config.format)
     writer = create_writer(config.out, config.format, config.mode)
     writer.start()  # refuse an existing dataset before any env is built
+    # Episode i of the dataset uses seed S + i, so appending with the same --seed adds new episodes.
+    config = dataclasses.replace(config, seed=config.seed + writer.existing_episodes)
     job = _Job(config) if config.workers == 1 else None
     summary.grid = config.grid_spec()
     quantisation: _Quantisation | None = None

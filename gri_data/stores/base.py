@@ -101,6 +101,7 @@ class EpisodeWriter(ABC):
         self.staged = mode == "overwrite" or (staged and mode == "create")
         self.info: DatasetInfo | None = None
         self.episodes_written = 0
+        self.existing_episodes = 0  # set by start() in append mode
         self._started = False
         self._finished = False
 

@@ -107,7 +107,7 @@ class LeRobotWriter(EpisodeWriter):
             )
         with _quiet_lerobot():
             self._dataset = LeRobotDataset.resume(_repo_id(self.root), root=self.root)
-        self._next_index = len(reader)
+        self._next_index = self.existing_episodes = len(reader)
         self.camera_storage = reader.camera_storage
         return reader.info
 

@@ -111,6 +111,7 @@ class McapWriter(EpisodeWriter):
     def _open_existing(self) -> DatasetInfo:
         reader = McapReader(self.root)
         self._first_index = reader.next_index
+        self.existing_episodes = len(reader)
         return reader.info
 
     def _create(self, info: DatasetInfo) -> None:

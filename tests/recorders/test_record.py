@@ -93,7 +93,7 @@ def test_existing_dataset_is_refused_before_recording(tmp_path: Path) -> None:
     record(config(tmp_path, episodes=1))
     with pytest.raises(DatasetExistsError):
         record(config(tmp_path, episodes=1))
-    record(config(tmp_path, episodes=1, mode="append", seed=1))
+    record(config(tmp_path, episodes=1, mode="append"))  # same --seed: continues at seed 0 + 1
     assert [m.seed for m in (open_dataset(tmp_path / "ds").episode_metadata(i) for i in range(2))] == [0, 1]
 
 
