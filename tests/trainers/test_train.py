@@ -241,3 +241,70 @@ def test_expert_training_needs_no_dataset(tmp_path: Path) -> None:
         )
     )
     assert trainer.counters.demo_transitions == 0 and trainer.backbone.updates > 0
+
+
+def test_sac_resume_matches_too(tmp_path: Path) -> None:
+    def config(out: Path) -> TrainConfig:
+        return small(
+            out,
+            None,
+            env_id="HalfCheetah-v5",
+            algo="sac",
+            max_episode_steps=30,
+            steps=150,
+            eval_every=60,
+            batch_size=16,
+            n_step=None,
+        )
+
+    whole = train(config(tmp_path / "whole"))
+    cut = Trainer(config(tmp_path / "cut"))
+    cut.run(lambda t: setattr(t, "stop_requested", t.counters.env_steps >= 60))
+    resumed = resume(tmp_path / "cut")
+    assert resumed.counters.env_steps == whole.counters.env_steps
+    a = [{k: v for k, v in r.items() if k != "wall_s"} for r in read_metrics(tmp_path / "whole")]
+    b = [{k: v for k, v in r.items() if k != "wall_s"} for r in read_metrics(tmp_path / "cut")]
+    assert a == b
+
+
+def test_ctrl_c_saves_a_checkpoint(tmp_path: Path, demos: Path) -> None:
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    exe = Path(sys.executable).with_name("train-from-dataset")
+    run = tmp_path / "run"
+    proc = subprocess.Popen(
+        [
+            str(exe),
+            "--dataset",
+            str(demos),
+            "--env",
+            ENV,
+            "--steps",
+            "100000",
+            "--min-buffer",
+            "40",
+            "--batch-size",
+            "8",
+            "--eval-every",
+            "100000",
+            "--out",
+            str(run),
+            "--quiet",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.time() + 120
+    while not (run / "config.json").exists() and time.time() < deadline:
+        time.sleep(0.5)
+    time.sleep(3)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    state = load_checkpoint(run / "checkpoint.pt")
+    counters = json.loads(state["counters"])
+    assert 0 < counters["env_steps"] < 100_000
