@@ -22,8 +22,17 @@ from trainers.replay import ReplayBuffer
 from trainers.report import MetricsLog, plot_learning_curve
 from trainers.setup import RunSetup, resolve
 
-#: Seed offsets so exploration, evaluation and the dataset's own seeds never overlap.
-EXPLORE_SEED, EVAL_SEED = 1_000_000, 2_000_000
+#: Streams of episode seeds; see :func:`episode_seed`.
+EXPLORE, EVALUATE = 1, 2
+
+
+def episode_seed(run_seed: int, stream: int, index: int) -> int:
+    """A reset seed for episode ``index`` of a stream (exploration or evaluation) of a run.
+
+    Derived through ``numpy.random.SeedSequence`` so streams and runs do not share seeds, and
+    evaluation uses the same seeds at every evaluation of a run.
+    """
+    return int(np.random.SeedSequence([run_seed, stream, index]).generate_state(1)[0])
 
 
 @dataclass
@@ -104,8 +113,7 @@ class Trainer:
             # Continuous backbones act uniformly at random until updates start (SB3's learning_starts).
             epsilon = self.epsilon() if c.discrete else float(self.buffer.size < c.min_buffer)
             actor = PolicyActor(lambda obs: self.backbone.act(obs, True, self.rng, epsilon), self.setup.grid)
-            seed = EXPLORE_SEED + 10_000 * c.seed + n.explore_episodes
-            episode = self.explorer.run(actor, seed)
+            episode = self.explorer.run(actor, episode_seed(c.seed, EXPLORE, n.explore_episodes))
             arrays = to_arrays(episode, c.discrete, zero_rewards=c.sqil)
             n.env_steps += episode.length
             n.explore_episodes += 1
@@ -130,7 +138,7 @@ class Trainer:
         """Greedy episodes on fixed seeds; the same seeds at every evaluation."""
         actor = PolicyActor(lambda obs: self.backbone.act(obs, False, self.rng, 0.0), self.setup.grid)
         episodes = [
-            self.evaluator.run(actor, EVAL_SEED + 1000 * self.config.seed + k)
+            self.evaluator.run(actor, episode_seed(self.config.seed, EVALUATE, k))
             for k in range(self.config.eval_episodes)
         ]
         returns = np.array([ep.episode_return for ep in episodes])
