@@ -100,6 +100,7 @@ def run_sb3(seed: int, args: argparse.Namespace) -> None:
     from gri_data.action_grid import DiscreteActionWrapper
     from gri_data.envs import EnvSpec, highway_config, make_env
     from gri_data.grids import highway_grid
+    from trainers.run import EVALUATE, episode_seed
 
     def env() -> gym.Env:
         return DiscreteActionWrapper(make_env(EnvSpec(args.env, highway_config())), highway_grid())
@@ -112,7 +113,7 @@ def run_sb3(seed: int, args: argparse.Namespace) -> None:
             if self.num_timesteps % args.eval_every == 0:
                 returns, crashes = [], []
                 for k in range(args.eval_episodes):
-                    obs, _ = eval_env.reset(seed=2_000_000 + 1000 * seed + k)
+                    obs, _ = eval_env.reset(seed=episode_seed(seed, EVALUATE, k))  # the trainer's eval seeds
                     total, done, info = 0.0, False, {}
                     while not done:
                         action, _ = self.model.predict(obs, deterministic=True)
