@@ -6,9 +6,9 @@ Run: .venv/bin/python benchmarks/sb3_halfcheetah_check.py  (prints env steps and
 import gymnasium as gym
 import numpy as np
 import torch
+from stable_baselines3 import SAC
 
 torch.set_num_threads(1)
-from stable_baselines3 import SAC
 
 env = gym.make("HalfCheetah-v5")
 m = SAC(
