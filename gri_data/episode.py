@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Literal, cast
+from typing import Any
 
 import numpy as np
 
@@ -19,7 +19,6 @@ from gri_data.errors import (
 )
 from gri_data.version import __version__
 
-Source = Literal["expert", "exploration"]
 SOURCES: tuple[str, ...] = ("expert", "exploration")
 
 
@@ -235,13 +234,3 @@ def _check_dtype(key: str, value: np.ndarray) -> None:
             f"observation '{key}' has dtype {dtype}; use one of {', '.join(F.NUMERIC_DTYPES)}"
         )
 
-
-def source_of(value: str) -> Source:
-    """Check and narrow a source string.
-
-    Raises:
-        UnknownSourceError: if it is not a known source.
-    """
-    if value not in SOURCES:
-        raise UnknownSourceError(f"episode source '{value}' is unknown; use one of {SOURCES}")
-    return cast(Source, value)
