@@ -1,11 +1,12 @@
 """Run every benchmark at one size and rewrite the tables in BENCHMARKS.md from the results.
 
 Sizes:
-  --quick   every comparison with peers (recording, stores, replay, updates, autopilot quality,
-            conversion memory) at small sizes: about 15 minutes on a 2-core CPU machine.
-  --full    the same at the sizes BENCHMARKS.md's prose discusses, plus the sample-efficiency
-            studies (GRI-DQN on highway-fast-v0; a Hopper-v5 SAC expert, its 200-episode dataset,
-            GRI-SAC, GRI-DDPG and the p_demo sweep). Many hours on a 2-core CPU.
+  --quick   every throughput comparison with peers (recording vs the bare loop, stores vs Parquet,
+            lerobot and Minari, replay and updates vs SB3) at small sizes: about 10 minutes on a
+            2-core CPU machine.
+  --full    the same at larger sizes, plus autopilot quality, conversion memory and the sample-efficiency
+            studies (GRI-DQN on highway-fast-v0; SAC experts on Hopper-v5 and HalfCheetah-v5, their
+            200-episode datasets, GRI-SAC, GRI-DDPG and the p_demo sweeps). Many hours on 2 cores.
 
 Each benchmark is its own script (run it alone to see its options); this runner calls them as
 subprocesses, writes their JSON to benchmarks/results/, stamps each with the size, date and
@@ -24,6 +25,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
+import shlex
 import subprocess
 import sys
 import time
@@ -56,101 +58,77 @@ def _sh(cmd: list[str]) -> None:
     subprocess.run(cmd, check=True)
 
 
+def _entry(name: str, args: str) -> None:
+    """Run one of our entry points with shell-style arguments."""
+    _sh([str(BIN / name), *shlex.split(args)])
+
+
 def _highway_demos(work: Path) -> None:
     if not (work / "demos-hw").exists():
-        _sh([str(BIN / "record-demos"), "--env", "highway-fast-v0", "--expert", "idm", "--episodes", "50",
-             "--workers", "2", "--format", "mcap", "--out", str(work / "demos-hw"), "--quiet"])  # fmt: skip
+        _entry("record-demos", f"--env highway-fast-v0 --expert idm --episodes 50 --workers 2 --format mcap "
+               f"--out {work}/demos-hw --quiet")  # fmt: skip
 
 
-def _hopper_demos(work: Path) -> None:
-    expert = work / "experts" / "hopper-sac"
-    if not (expert / "checkpoint.pt").exists():
-        _sh([str(BIN / "train-from-dataset"), "--env", "Hopper-v5", "--algo", "sac", "--p-demo", "0",
-             "--steps", "60000", "--eval-every", "10000", "--out", str(expert), "--quiet"])  # fmt: skip
-    if not (work / "demos-hopper").exists():
-        out = str(work / "demos-hopper")
-        _sh([str(BIN / "record-demos"), "--env", "Hopper-v5", "--expert", f"policy:{expert}", "--episodes",
-             "200", "--workers", "2", "--format", "mcap", "--out", out, "--quiet"])  # fmt: skip
+def _mujoco_demos(env: str, name: str, train: str) -> Callable[[Path], None]:
+    """Train a SAC expert on ``env`` with ``train`` options, then record 200 episodes of it."""
+
+    def prepare(work: Path) -> None:
+        expert = work / "experts" / f"{name}-sac"
+        if not (expert / "checkpoint.pt").exists():
+            _entry("train-from-dataset", f"--env {env} --algo sac --p-demo 0 {train} --out {expert} --quiet")
+        if not (work / f"demos-{name}").exists():
+            _entry("record-demos", f"--env {env} --expert policy:{expert} --episodes 200 --workers 2 "
+                   f"--format mcap --out {work}/demos-{name} --quiet")  # fmt: skip
+
+    return prepare
 
 
 def benches(work: Path) -> list[Bench]:
     """Every benchmark, in the order they run."""
-    hopper = ["--dataset", str(work / "demos-hopper"), "--env", "Hopper-v5", "--out", str(work / "mujoco")]
+    hopper_demos = _mujoco_demos("Hopper-v5", "hopper", "--steps 60000 --eval-every 10000")
+    cheetah_demos = _mujoco_demos(
+        "HalfCheetah-v5",
+        "halfcheetah",
+        "--steps 100000 --min-buffer 10000 --buffer-size 1000000 --eval-every 10000",
+    )
+    hopper = f"--dataset {work}/demos-hopper --env Hopper-v5 --out {work}/mujoco-hopper "
+    hopper += "--steps 20000 --eval-every 4000"
+    cheetah = (
+        f"--dataset {work}/demos-halfcheetah --env HalfCheetah-v5 --out {work}/mujoco-halfcheetah "
+        "--steps 20000 --eval-every 4000 --eval-episodes 3"
+    )
+    sweep = "--algo sac --p-demo 0,0.1,0.2,0.4,0.6 --seeds 1"
+    gm = "gri_mujoco.py"
+    table = [
+        # name, script, quick arguments (None: full size only), full arguments, prepare
+        ("recording", "recording.py", "--repeats 3 --episodes 2 --mujoco-episodes 2 --camera-steps 40",
+         "--repeats 5 --episodes 5 --mujoco-episodes 5", None),
+        ("stores", "stores.py", "--repeats 3 --episodes 5 --rgb-length 100", "--repeats 5 --episodes 10",
+         None),
+        ("replay", "replay.py", "--repeats 3", "--repeats 5", None),
+        ("updates", "updates.py", "--repeats 3 --steps 300", "--repeats 5", None),
+        ("autopilot_highway-fast-v0", "autopilot.py", None, "--episodes 20", None),
+        ("convert_memory", "convert_memory.py", None, "--sizes 10,40", None),
+        ("gri_highway", "gri_highway.py", None,
+         f"--dataset {work}/demos-hw --steps 30000 --out {work}/gri", _highway_demos),
+        ("gri_hopper_sac", gm, None, f"{hopper} --algo sac --p-demo 0,0.2", hopper_demos),
+        ("gri_hopper_ddpg", gm, None, f"{hopper} --algo ddpg --p-demo 0,0.2 --seeds 1", hopper_demos),
+        ("gri_hopper_sweep", gm, None, f"{hopper} {sweep}", hopper_demos),
+        ("gri_halfcheetah_sac", gm, None, f"{cheetah} --algo sac --p-demo 0,0.2", cheetah_demos),
+        ("gri_halfcheetah_ddpg", gm, None, f"{cheetah} --algo ddpg --p-demo 0,0.2", cheetah_demos),
+        ("gri_halfcheetah_sweep", gm, None, f"{cheetah} {sweep}", cheetah_demos),
+    ]  # fmt: skip
+    table_of = {"autopilot_highway-fast-v0": "autopilot"}
     return [
         Bench(
-            "recording",
-            "recording.py",
-            ["--repeats", "3", "--episodes", "2", "--mujoco-episodes", "2", "--camera-steps", "40"],
-            ["--repeats", "5", "--episodes", "5", "--mujoco-episodes", "5"],
-            ["recording"],
-        ),  # fmt: skip
-        Bench(
-            "stores",
-            "stores.py",
-            ["--repeats", "3", "--episodes", "5", "--rgb-length", "100"],
-            ["--repeats", "5", "--episodes", "10"],
-            ["stores"],
-        ),  # fmt: skip
-        Bench("replay", "replay.py", ["--repeats", "3"], ["--repeats", "5"], ["replay"]),
-        Bench("updates", "updates.py", ["--repeats", "3", "--steps", "300"], ["--repeats", "5"], ["updates"]),
-        Bench(
-            "autopilot_highway-fast-v0",
-            "autopilot.py",
-            ["--episodes", "5"],
-            ["--episodes", "20"],
-            ["autopilot"],
-        ),  # fmt: skip
-        Bench(
-            "convert_memory",
-            "convert_memory.py",
-            ["--sizes", "2,8"],
-            ["--sizes", "10,40"],
-            ["convert_memory"],
-        ),
-        Bench(
-            "gri_highway",
-            "gri_highway.py",
-            None,
-            ["--dataset", str(work / "demos-hw"), "--steps", "30000", "--out", str(work / "gri")],
-            ["gri_highway"],
-            _highway_demos,
-        ),  # fmt: skip
-        Bench(
-            "gri_hopper_sac",
-            "gri_mujoco.py",
-            None,
-            [*hopper, "--algo", "sac", "--p-demo", "0,0.2", "--steps", "20000", "--eval-every", "4000"],
-            ["gri_hopper_sac"],
-            _hopper_demos,
-        ),  # fmt: skip
-        Bench(
-            "gri_hopper_ddpg",
-            "gri_mujoco.py",
-            None,
-            [*hopper, "--algo", "ddpg", "--p-demo", "0,0.2", "--steps", "20000", "--eval-every", "4000"],
-            ["gri_hopper_ddpg"],
-            _hopper_demos,
-        ),  # fmt: skip
-        Bench(
-            "gri_hopper_sweep",
-            "gri_mujoco.py",
-            None,
-            [
-                *hopper,
-                "--algo",
-                "sac",
-                "--p-demo",
-                "0,0.1,0.2,0.4,0.6",
-                "--seeds",
-                "1",
-                "--steps",
-                "20000",
-                "--eval-every",
-                "4000",
-            ],
-            ["gri_hopper_sweep"],
-            _hopper_demos,
-        ),  # fmt: skip
+            name,
+            script,
+            None if quick is None else shlex.split(quick),
+            shlex.split(full),
+            [table_of.get(name, name)],
+            prepare,
+        )
+        for name, script, quick, full, prepare in table
     ]
 
 

@@ -250,6 +250,9 @@ RENDERERS: dict[str, tuple[list[str], Callable[[], str]]] = {
     "gri_hopper_sac": (["gri_hopper_sac"], lambda: learning(_load("gri_hopper_sac"))),
     "gri_hopper_ddpg": (["gri_hopper_ddpg"], lambda: learning(_load("gri_hopper_ddpg"))),
     "gri_hopper_sweep": (["gri_hopper_sweep"], lambda: learning(_load("gri_hopper_sweep"))),
+    "gri_halfcheetah_sac": (["gri_halfcheetah_sac"], lambda: learning(_load("gri_halfcheetah_sac"))),
+    "gri_halfcheetah_ddpg": (["gri_halfcheetah_ddpg"], lambda: learning(_load("gri_halfcheetah_ddpg"))),
+    "gri_halfcheetah_sweep": (["gri_halfcheetah_sweep"], lambda: learning(_load("gri_halfcheetah_sweep"))),
 }
 
 

@@ -233,4 +233,3 @@ def _check_dtype(key: str, value: np.ndarray) -> None:
         raise EpisodeDtypeError(
             f"observation '{key}' has dtype {dtype}; use one of {', '.join(F.NUMERIC_DTYPES)}"
         )
-

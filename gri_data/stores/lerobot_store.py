@@ -20,6 +20,7 @@ import io
 import json
 import logging
 import os
+import threading
 from pathlib import Path
 from typing import Any, Literal
 
@@ -140,12 +141,19 @@ class LeRobotWriter(EpisodeWriter):
     def _write(self, episode: Episode) -> None:
         columns = episode.columns()
         scalar = {k for k, v in columns.items() if v.ndim == 1}
-        for t in range(episode.length):
-            frame: dict[str, Any] = {k: (v[t : t + 1] if k in scalar else v[t]) for k, v in columns.items()}
-            frame["task"] = self.task
-            self._dataset.add_frame(frame)
-        with _quiet_lerobot():
-            self._dataset.save_episode()
+        if any(F.is_image_key(k) for k in columns):
+            # Frames go through add_frame, which writes them where lerobot's encoder expects them.
+            for t in range(episode.length):
+                frame: dict[str, Any] = {
+                    k: (v[t : t + 1] if k in scalar else v[t]) for k, v in columns.items()
+                }
+                frame["task"] = self.task
+                self._dataset.add_frame(frame)
+            with _quiet_lerobot():
+                self._dataset.save_episode()
+        else:
+            with _quiet_lerobot(), _without_image_embedding():
+                self._dataset.save_episode(episode_data=self._episode_buffer(columns, scalar))
         index = self._next_index
         self._next_index += 1
         final_path = self.target / SIDECAR_FINAL / f"episode_{index:06d}.npz"
@@ -153,6 +161,30 @@ class LeRobotWriter(EpisodeWriter):
             np.savez(stream, allow_pickle=False, **episode.final_observation)
         with open(self.target / SIDECAR_EPISODES, "a") as stream:
             stream.write(json.dumps({"episode_index": index, **episode.metadata_record()}) + "\n")
+
+    def _episode_buffer(self, columns: dict[str, np.ndarray], scalar: set[str]) -> dict[str, Any]:
+        """A whole state-only episode in the form ``save_episode(episode_data=...)`` takes.
+
+        This is what ``add_frame`` would have accumulated frame by frame (lerobot validates each
+        frame there; here the first frame is validated the same way and the rest share its dtypes
+        and shapes), without the per-frame Python work.
+        """
+        from lerobot.datasets.feature_utils import validate_frame
+
+        length = len(next(iter(columns.values())))
+        first = {k: (v[0:1] if k in scalar else v[0]) for k, v in columns.items()}
+        validate_frame({**first, "task": self.task}, self._dataset.meta.features)
+        buffer: dict[str, Any] = {
+            "size": length,
+            "task": [self.task] * length,
+            "episode_index": self._dataset.meta.total_episodes,
+            "frame_index": np.arange(length, dtype=np.int64),
+            "timestamp": np.arange(length) / self._dataset.meta.fps,
+            "index": None,  # set by save_episode
+            "task_index": None,  # set by save_episode
+        }
+        buffer.update({k: (v[:, None] if k in scalar else v) for k, v in columns.items()})
+        return buffer
 
     def _close(self) -> None:
         if self._dataset is not None:
@@ -184,6 +216,41 @@ def _write_text_atomic(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(text)
     os.replace(tmp, path)
+
+
+def _without_image_embedding() -> Any:
+    """Skip lerobot's image-embedding pass while saving an episode that holds no images.
+
+    lerobot's ``save_episode`` runs ``embed_images`` on every episode: a ``datasets.map`` of
+    ``embed_table_storage`` one row at a time, which only changes image columns. Without images
+    it returns the table unchanged and costs ~0.5 ms per frame, most of the store's time. The
+    result is identical (``tests/gri_data/stores/test_lerobot_bulk.py`` compares it with
+    lerobot's own loop); if lerobot moves the function, this does nothing.
+    """
+    import lerobot.datasets.dataset_writer as writer_module
+
+    original = getattr(writer_module, "embed_images", None)
+
+    @contextlib.contextmanager
+    def patched() -> Any:
+        if original is None:
+            yield
+            return
+        with _EMBED_LOCK:
+            writer_module.embed_images = _unchanged
+            try:
+                yield
+            finally:
+                writer_module.embed_images = original
+
+    return patched()
+
+
+def _unchanged(dataset: Any) -> Any:
+    return dataset
+
+
+_EMBED_LOCK = threading.Lock()
 
 
 @contextlib.contextmanager
