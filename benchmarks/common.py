@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import json
 import os
 import platform
 import statistics
+from pathlib import Path
+from typing import Any
 
 
 def machine() -> str:
@@ -26,3 +29,9 @@ def spread(values: list[float]) -> dict[str, float | list[float]]:
         "max": max(values),
         "all": values,
     }
+
+
+def write_results(path: str | None, **fields: Any) -> None:
+    """Write a benchmark's results as JSON with the machine they were measured on (no-op without a path)."""
+    if path:
+        Path(path).write_text(json.dumps({"machine": machine(), **fields}, indent=2))

@@ -10,7 +10,6 @@ Run: .venv/bin/python benchmarks/convert_memory.py --json benchmarks/results/con
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import subprocess
 import sys
@@ -18,7 +17,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from common import machine
+from common import write_results
 
 from gri_data import Episode, EpisodeMetadata, create_writer
 
@@ -80,8 +79,7 @@ def main() -> None:
                 f"{size:3d} episodes ({raw_mb:6.0f} MB raw): peak RSS mcap->lerobot {rss:6.0f} MB",
                 flush=True,
             )
-    if args.json:
-        Path(args.json).write_text(json.dumps({"machine": machine(), "results": results}, indent=2))
+    write_results(args.json, results=results)
 
 
 if __name__ == "__main__":

@@ -20,14 +20,13 @@ Run: .venv/bin/python benchmarks/recording.py --repeats 3 --json benchmarks/resu
 from __future__ import annotations
 
 import argparse
-import json
 import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from common import machine, spread
+from common import spread, write_results
 
 from gri_data.cli import quiet_third_party_logs
 from gri_data.envs import env_fps, make_env
@@ -148,10 +147,7 @@ def main() -> None:
                         f"recorded {np.median(rec):8.0f}/s  ratio {np.median(ratios):.2f}",
                         flush=True,
                     )
-    if args.json:
-        Path(args.json).write_text(
-            json.dumps({"machine": machine(), "repeats": args.repeats, "results": results}, indent=2)
-        )
+    write_results(args.json, repeats=args.repeats, results=results)
 
 
 if __name__ == "__main__":

@@ -10,14 +10,12 @@ Run: .venv/bin/python benchmarks/replay.py --repeats 3 --json benchmarks/results
 from __future__ import annotations
 
 import argparse
-import json
 import time
-from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import torch
-from common import machine, spread
+from common import spread, write_results
 
 from trainers.replay import EpisodeArrays, ReplayBuffer
 
@@ -89,8 +87,7 @@ def main() -> None:
     results = {name: spread(values) for name, values in rows.items()}
     for name, value in results.items():
         print(f"{name:48s} median {value['median']:12.1f}  (min {value['min']:.1f}, max {value['max']:.1f})")
-    if args.json:
-        Path(args.json).write_text(json.dumps({"machine": machine(), "results": results}, indent=2))
+    write_results(args.json, results=results)
 
 
 if __name__ == "__main__":

@@ -106,7 +106,7 @@ def benches(work: Path) -> list[Bench]:
         ("stores", "stores.py", "--repeats 3 --episodes 5 --rgb-length 100", "--repeats 5 --episodes 10",
          None),
         ("replay", "replay.py", "--repeats 3", "--repeats 5", None),
-        ("updates", "updates.py", "--repeats 3 --steps 300", "--repeats 5", None),
+        ("updates", "updates.py", "--repeats 3 --steps 1000", "--repeats 5", None),
         ("autopilot_highway-fast-v0", "autopilot.py", None, "--episodes 20", None),
         ("convert_memory", "convert_memory.py", None, "--sizes 10,40", None),
         ("gri_highway", "gri_highway.py", None,

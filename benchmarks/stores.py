@@ -18,7 +18,6 @@ Run: .venv/bin/python benchmarks/stores.py --repeats 3 --json benchmarks/results
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 import tempfile
 import time
@@ -30,7 +29,7 @@ import gymnasium as gym
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
-from common import machine, spread
+from common import spread, write_results
 
 from gri_data import Episode, EpisodeMetadata, create_writer, open_dataset
 from gri_data.cli import quiet_third_party_logs
@@ -252,10 +251,7 @@ def main() -> None:
                 f"({m['read_MB_per_s']:7.1f} MB/s)  {m['bytes_per_step']:8.0f} B/step",
                 flush=True,
             )
-    if args.json:
-        Path(args.json).write_text(
-            json.dumps({"machine": machine(), "repeats": args.repeats, "results": results}, indent=2)
-        )
+    write_results(args.json, repeats=args.repeats, results=results)
 
 
 if __name__ == "__main__":

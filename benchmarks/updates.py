@@ -9,15 +9,13 @@ Run: .venv/bin/python benchmarks/updates.py --repeats 3 --json benchmarks/result
 from __future__ import annotations
 
 import argparse
-import json
 import time
-from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import torch
-from common import machine, spread
+from common import spread, write_results
 
 from trainers.backbones import DiscreteBackbone, DiscreteSettings
 from trainers.continuous import ContinuousBackbone, ContinuousSettings
@@ -143,10 +141,7 @@ def main() -> None:
             f"max {results[name]['max']:.0f})",
             flush=True,
         )
-    if args.json:
-        Path(args.json).write_text(
-            json.dumps({"machine": machine(), "steps": args.steps, "results": results}, indent=2)
-        )
+    write_results(args.json, steps=args.steps, results=results)
 
 
 if __name__ == "__main__":
