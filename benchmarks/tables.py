@@ -263,7 +263,9 @@ def provenance(files: list[str]) -> str:
     run = data.get("run", {})
     size = run.get("size", "hand-run")
     when = run.get("date", "before the entry point existed")
-    return f"_Machine: {machine}. Size: {size}. Date: {when}. Raw: `benchmarks/results/{files[0]}.json`._"
+    command = f" Command: `{run['command']}`." if "command" in run else ""
+    raw = f"Raw: `benchmarks/results/{files[0]}.json`."
+    return f"_Machine: {machine}. Size: {size}. Date: {when}.{command} {raw}_"
 
 
 def render(name: str) -> str:
