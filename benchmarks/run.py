@@ -91,6 +91,13 @@ def benches(work: Path) -> list[Bench]:
         "halfcheetah",
         "--steps 100000 --min-buffer 10000 --buffer-size 1000000 --eval-every 10000",
     )
+    walker_demos = _mujoco_demos(
+        "Walker2d-v5",
+        "walker2d",
+        "--steps 100000 --min-buffer 10000 --buffer-size 1000000 --eval-every 10000",
+    )
+    walker = f"--dataset {work}/demos-walker2d --env Walker2d-v5 --out {work}/mujoco-walker2d "
+    walker += "--steps 20000 --eval-every 4000 --seeds 1"
     hopper = f"--dataset {work}/demos-hopper --env Hopper-v5 --out {work}/mujoco-hopper "
     hopper += "--steps 20000 --eval-every 4000"
     cheetah = (
@@ -117,6 +124,7 @@ def benches(work: Path) -> list[Bench]:
         ("gri_halfcheetah_sac", gm, None, f"{cheetah} --algo sac --p-demo 0,0.2", cheetah_demos),
         ("gri_halfcheetah_ddpg", gm, None, f"{cheetah} --algo ddpg --p-demo 0,0.2", cheetah_demos),
         ("gri_halfcheetah_sweep", gm, None, f"{cheetah} {sweep}", cheetah_demos),
+        ("gri_walker2d_sac", gm, None, f"{walker} --algo sac --p-demo 0,0.2", walker_demos),
     ]  # fmt: skip
     table_of = {"autopilot_highway-fast-v0": "autopilot"}
     return [

@@ -253,6 +253,7 @@ RENDERERS: dict[str, tuple[list[str], Callable[[], str]]] = {
     "gri_halfcheetah_sac": (["gri_halfcheetah_sac"], lambda: learning(_load("gri_halfcheetah_sac"))),
     "gri_halfcheetah_ddpg": (["gri_halfcheetah_ddpg"], lambda: learning(_load("gri_halfcheetah_ddpg"))),
     "gri_halfcheetah_sweep": (["gri_halfcheetah_sweep"], lambda: learning(_load("gri_halfcheetah_sweep"))),
+    "gri_walker2d_sac": (["gri_walker2d_sac"], lambda: learning(_load("gri_walker2d_sac"))),
 }
 
 
