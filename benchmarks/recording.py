@@ -20,6 +20,7 @@ Run: .venv/bin/python benchmarks/recording.py --repeats 3 --json benchmarks/resu
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import tempfile
 import time
 from pathlib import Path
@@ -80,7 +81,7 @@ def bare_loop(config: RecordConfig) -> tuple[int, float]:
 
 def recorded(config: RecordConfig, tmp: Path) -> tuple[int, float]:
     """Steps and seconds of ``record()`` writing the same episodes."""
-    summary = record(RecordConfig(**{**config.__dict__, "out": tmp / config.format}))
+    summary = record(dataclasses.replace(config, out=tmp / config.format))
     return summary.frames, summary.seconds
 
 
@@ -99,7 +100,7 @@ def with_camera(config: RecordConfig, camera: bool, store: str, camera_steps: in
     changes: dict[str, Any] = {"camera": camera, "format": store}
     if camera and config.env_id.startswith("HalfCheetah"):
         changes["max_steps"] = camera_steps
-    return RecordConfig(**{**config.__dict__, **changes})
+    return dataclasses.replace(config, **changes)
 
 
 def main() -> None:
@@ -122,7 +123,7 @@ def main() -> None:
             for camera in (False, True):
                 for store in ("mcap", "lerobot"):
                     config = with_camera(base, camera, store, args.camera_steps)
-                    bare_loop(RecordConfig(**{**config.__dict__, "episodes": 1}))  # warm-up
+                    bare_loop(dataclasses.replace(config, episodes=1))  # warm-up
                     bare, rec = [], []
                     for _ in range(args.repeats):
                         steps, seconds = bare_loop(config)
