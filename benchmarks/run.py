@@ -4,9 +4,10 @@ Sizes:
   --quick   every throughput comparison with peers (recording vs the bare loop, stores vs Parquet,
             lerobot and Minari, replay and updates vs SB3) at small sizes: about 10 minutes on a
             2-core CPU machine.
-  --full    the same at larger sizes, plus autopilot quality, conversion memory and the sample-efficiency
-            studies (GRI-DQN on highway-fast-v0; SAC experts on Hopper-v5 and HalfCheetah-v5, their
-            200-episode datasets, GRI-SAC, GRI-DDPG and the p_demo sweeps). Many hours on 2 cores.
+  --full    the same at larger sizes, plus autopilot quality, conversion memory and the
+            sample-efficiency studies (GRI-DQN on highway-fast-v0; SAC experts on Hopper-v5,
+            HalfCheetah-v5 and Walker2d-v5, their 200-episode datasets, GRI-SAC, GRI-DDPG and the
+            p_demo sweeps). Many hours on 2 cores.
 
 Each benchmark is its own script (run it alone to see its options); this runner calls them as
 subprocesses, writes their JSON to benchmarks/results/, stamps each with the size, date and
