@@ -168,7 +168,7 @@ def main() -> None:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     size = parser.add_mutually_exclusive_group(required=True)
-    size.add_argument("--quick", action="store_true", help="small sizes, about 15 minutes here")
+    size.add_argument("--quick", action="store_true", help="small sizes, about 6 minutes here")
     size.add_argument(
         "--full", action="store_true", help="the documented sizes plus sample efficiency (hours)"
     )
